@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+# Debian's VTK exports an MPI target that needs the C language enabled.
+project(Actuate VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(ACTUATE_BUILD_TESTS "Build the test suite" ON)
+option(ACTUATE_BUILD_BENCH "Build the benchmarks" ON)
+option(ACTUATE_BUILD_GUI "Build the Qt/VTK layers (widgets, actuate)" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Warnings for our own targets only (third-party headers come in as SYSTEM).
+add_library(actuate_warnings INTERFACE)
+target_compile_options(actuate_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+  -Wnon-virtual-dtor -Wno-psabi)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+find_package(assimp REQUIRED)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
+find_package(Threads REQUIRED)
+
+# The project's version and data paths reach the code through one generated header.
+set(ACTUATE_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+  "Third-party test data (tests skip where it is absent)")
+configure_file(model/Version.h.in ${CMAKE_BINARY_DIR}/generated/actuate/Version.h @ONLY)
+
+add_subdirectory(model)
+add_subdirectory(io)
+if(ACTUATE_BUILD_GUI)
+  add_subdirectory(widgets)
+endif()
+add_subdirectory(app)
+
+if(ACTUATE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ACTUATE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

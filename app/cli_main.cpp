@@ -1,0 +1,3 @@
+#include "app/CliCommands.h"
+
+int main(int argc, char** argv) { return actuate::runCli(argc, argv); }
