@@ -1,5 +1,5 @@
 # app/: entry points, wiring only.
-add_executable(actuate-cli cli_main.cpp CliCommands.cpp)
+add_executable(actuate-cli cli_main.cpp CliCommands.cpp InspectCommand.cpp SimulateCommand.cpp)
 target_link_libraries(actuate-cli PRIVATE actuate_io actuate_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
 install(TARGETS actuate-cli RUNTIME DESTINATION bin)

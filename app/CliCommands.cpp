@@ -1,15 +1,30 @@
 #include "app/CliCommands.h"
 
-#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "actuate/Version.h"
+#include "model/Error.h"
 
 namespace actuate {
+
 int runCli(int argc, char** argv) {
-  CLI::App app{"actuate-cli: headless Actuate"};
+  CLI::App app{"actuate-cli: the Actuate pipeline without a window"};
   app.set_version_flag("--version", std::string("actuate-cli ") + kVersion);
-  CLI11_PARSE(app, argc, argv);
+  app.require_subcommand(1);
+  addInspectCommand(app);
+  addSimulateCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const Error& e) {
+    std::cerr << "actuate-cli: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "actuate-cli: error: " << e.what() << "\n";
+    return 1;
+  }
   return 0;
 }
+
 }  // namespace actuate

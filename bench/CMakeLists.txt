@@ -1,1 +1,6 @@
-# benchmarks
+find_package(benchmark REQUIRED)
+# bench_session_load: load time and peak memory of a one-hour session.
+add_executable(bench_session_load bench_session_load.cpp)
+target_link_libraries(bench_session_load PRIVATE actuate_io benchmark::benchmark actuate_warnings)
+target_compile_definitions(bench_session_load PRIVATE
+  ACTUATE_BENCH_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")

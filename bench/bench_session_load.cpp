@@ -1,0 +1,129 @@
+// Load time and memory of a one-hour recorded session: 44.1 kHz mono audio (PCM16), 100 Hz
+// tactile with 96 cells, 100 Hz poses of four arrays, one trial every 7 s.
+//
+// The session is generated and written by a child process, so this process's peak RSS measures
+// the reader alone. Counters: peak_rss_MB (the whole process after loading), data_MB (bytes the
+// loaded Session holds), and their ratio.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "io/SessionReader.h"
+#include "io/SessionWriter.h"
+#include "model/Random.h"
+
+namespace fs = std::filesystem;
+using namespace actuate;
+
+namespace {
+
+double hoursFromEnv() {
+  const char* h = std::getenv("ACTUATE_BENCH_HOURS");
+  return h ? std::atof(h) : 1.0;
+}
+
+Session makeLongSession(double seconds) {
+  Session s;
+  s.object = "drill";
+  s.behavior = "squeeze";
+  for (const char* name : {"f1", "f2", "f3", "palm"}) {
+    TactileArrayLayout a;
+    a.name = name;
+    a.pitchX = a.pitchY = std::string(name) == "palm" ? 0.009 : 0.0045;
+    s.arrays.push_back(a);
+  }
+  s.localizationArrays = {"f1", "f2", "f3", "palm"};
+  s.actuationArray = "f3";
+  Random rng(7);
+
+  s.audio.sampleRate = 44100;
+  s.audio.encoding = "pcm16";
+  const std::size_t nAudio = static_cast<std::size_t>(seconds * s.audio.sampleRate);
+  s.audio.samples.resize(nAudio);
+  for (std::size_t i = 0; i < nAudio; ++i)
+    s.audio.samples[i] = static_cast<float>(0.05 * std::sin(i * 0.0712) + 0.01 * (rng.uniform() - 0.5));
+
+  const std::size_t nTactile = static_cast<std::size_t>(seconds * 100);
+  s.tactile.totalCells = 96;
+  s.tactile.times.resize(nTactile);
+  s.tactile.values.resize(nTactile * 96);
+  for (std::size_t i = 0; i < nTactile; ++i) {
+    s.tactile.times[i] = i * 0.01;
+    for (int c = 0; c < 96; ++c)
+      s.tactile.values[i * 96 + static_cast<std::size_t>(c)] =
+          static_cast<float>(std::round(500 + 3 * rng.normal()));
+  }
+  for (const auto& a : s.arrays) {
+    PoseTrack& track = s.poses[a.name];
+    track.reserve(nTactile);
+    for (std::size_t i = 0; i < nTactile; ++i) {
+      Pose p;
+      p.position = {0.5 + 0.01 * std::sin(i * 0.001), 0.02 * a.name.size(), 0.2};
+      p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(i * 1e-4, Eigen::Vector3d::UnitZ()));
+      track.append(i * 0.01, p);
+    }
+  }
+  for (int t = 0; 7.0 * t + 7.0 < seconds; ++t) {
+    const double b = 7.0 * t + 1.5;
+    s.trials.push_back({t, b, b + 2.0, b + 2.0, b + 4.0});
+  }
+  return s;
+}
+
+std::size_t sessionBytes(const Session& s) {
+  std::size_t bytes = s.audio.samples.size() * sizeof(float) +
+                      s.tactile.values.size() * sizeof(float) +
+                      s.tactile.times.size() * sizeof(double);
+  for (const auto& [name, track] : s.poses)
+    bytes += track.size() * (sizeof(double) + sizeof(Pose));
+  return bytes;
+}
+
+double peakRssMB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // Linux reports KiB
+}
+
+fs::path ensureSession(double hours) {
+  const fs::path dir = fs::path(ACTUATE_BENCH_WORK_DIR) / ("session_" + std::to_string(hours) + "h");
+  if (fs::exists(dir / "session.json")) return dir;
+  std::cerr << "generating a " << hours << " h session in " << dir << " (once) ...\n";
+  const pid_t child = fork();
+  if (child == 0) {
+    writeSession(makeLongSession(hours * 3600.0), dir);
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::cerr << "generating the session failed\n";
+    std::exit(1);
+  }
+  return dir;
+}
+
+void BM_LoadSession(benchmark::State& state) {
+  const double hours = hoursFromEnv();
+  const fs::path dir = ensureSession(hours);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    Session s = readSession(dir);
+    bytes = sessionBytes(s);
+    benchmark::DoNotOptimize(s.audio.samples.data());
+  }
+  state.counters["hours"] = hours;
+  state.counters["data_MB"] = bytes / 1e6;
+  state.counters["peak_rss_MB"] = peakRssMB() * 1.048576;  // MiB -> MB
+  state.counters["rss_over_data"] = peakRssMB() * 1.048576 / (bytes / 1e6);
+}
+BENCHMARK(BM_LoadSession)->Unit(benchmark::kSecond)->Iterations(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();
