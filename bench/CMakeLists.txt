@@ -4,3 +4,9 @@ add_executable(bench_session_load bench_session_load.cpp)
 target_link_libraries(bench_session_load PRIVATE actuate_io benchmark::benchmark actuate_warnings)
 target_compile_definitions(bench_session_load PRIVATE
   ACTUATE_BENCH_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+
+# bench_detection: spectrogram (FFTW vs OpenCV), full detection, threshold change.
+add_executable(bench_detection bench_detection.cpp)
+target_link_libraries(bench_detection PRIVATE actuate_model benchmark::benchmark actuate_warnings
+  opencv_core PkgConfig::FFTW3F)
+target_include_directories(bench_detection SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -15,64 +15,17 @@
 
 #include "io/SessionReader.h"
 #include "io/SessionWriter.h"
-#include "model/Random.h"
+#include "LongSession.h"
 
 namespace fs = std::filesystem;
 using namespace actuate;
+using actuate::bench::makeLongSession;
 
 namespace {
 
 double hoursFromEnv() {
   const char* h = std::getenv("ACTUATE_BENCH_HOURS");
   return h ? std::atof(h) : 1.0;
-}
-
-Session makeLongSession(double seconds) {
-  Session s;
-  s.object = "drill";
-  s.behavior = "squeeze";
-  for (const char* name : {"f1", "f2", "f3", "palm"}) {
-    TactileArrayLayout a;
-    a.name = name;
-    a.pitchX = a.pitchY = std::string(name) == "palm" ? 0.009 : 0.0045;
-    s.arrays.push_back(a);
-  }
-  s.localizationArrays = {"f1", "f2", "f3", "palm"};
-  s.actuationArray = "f3";
-  Random rng(7);
-
-  s.audio.sampleRate = 44100;
-  s.audio.encoding = "pcm16";
-  const std::size_t nAudio = static_cast<std::size_t>(seconds * s.audio.sampleRate);
-  s.audio.samples.resize(nAudio);
-  for (std::size_t i = 0; i < nAudio; ++i)
-    s.audio.samples[i] = static_cast<float>(0.05 * std::sin(i * 0.0712) + 0.01 * (rng.uniform() - 0.5));
-
-  const std::size_t nTactile = static_cast<std::size_t>(seconds * 100);
-  s.tactile.totalCells = 96;
-  s.tactile.times.resize(nTactile);
-  s.tactile.values.resize(nTactile * 96);
-  for (std::size_t i = 0; i < nTactile; ++i) {
-    s.tactile.times[i] = i * 0.01;
-    for (int c = 0; c < 96; ++c)
-      s.tactile.values[i * 96 + static_cast<std::size_t>(c)] =
-          static_cast<float>(std::round(500 + 3 * rng.normal()));
-  }
-  for (const auto& a : s.arrays) {
-    PoseTrack& track = s.poses[a.name];
-    track.reserve(nTactile);
-    for (std::size_t i = 0; i < nTactile; ++i) {
-      Pose p;
-      p.position = {0.5 + 0.01 * std::sin(i * 0.001), 0.02 * a.name.size(), 0.2};
-      p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(i * 1e-4, Eigen::Vector3d::UnitZ()));
-      track.append(i * 0.01, p);
-    }
-  }
-  for (int t = 0; 7.0 * t + 7.0 < seconds; ++t) {
-    const double b = 7.0 * t + 1.5;
-    s.trials.push_back({t, b, b + 2.0, b + 2.0, b + 4.0});
-  }
-  return s;
 }
 
 std::size_t sessionBytes(const Session& s) {

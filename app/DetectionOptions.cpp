@@ -1,0 +1,52 @@
+#include "app/DetectionOptions.h"
+
+#include <nlohmann/json.hpp>
+
+#include "io/ParamsJson.h"
+
+namespace actuate {
+
+void DetectionOptions::add(CLI::App& cmd) {
+  cmd.add_option("--params", paramsFile_, "Parameters file (JSON)")->check(CLI::ExistingFile);
+  cmd.add_option("--audio-sigma", audioSigma_, "Audio: deviation threshold in sigmas (2.5)");
+  cmd.add_option("--audio-k", audioK_, "Audio: bands that must deviate (86 of 256)");
+  cmd.add_option("--audio-n", audioN_, "Audio: consecutive deviating frames (5)");
+  cmd.add_option("--audio-background", audioBackground_, "Audio: background window, s (0.5)");
+  cmd.add_flag("--audio-one-sided", audioOneSided_, "Audio: only louder counts as deviating");
+  cmd.add_option("--tactile-sigma", tactileSigma_, "Tactile: deviation threshold in sigmas (2.5)");
+  cmd.add_option("--tactile-k", tactileK_, "Tactile: cells that must deviate (8 of 24)");
+  cmd.add_option("--tactile-n", tactileN_, "Tactile: consecutive deviating samples (5)");
+  cmd.add_option("--tactile-background", tactileBackground_, "Tactile: background window, s (1.0)");
+  cmd.add_flag("--tactile-one-sided", tactileOneSided_, "Tactile: only higher counts as deviating");
+  cmd.add_option("--bins", bins_, "Spectrogram bands (256)");
+  cmd.add_option("--frame", frame_, "Spectrogram frame, s (0.0266)");
+  cmd.add_option("--hop", hop_, "Spectrogram hop, s (0.0133)");
+  cmd.add_option("--window", window_, "Spectrogram window: hann, hamming, rectangular");
+  cmd.add_flag("--dense-tactile", dense_, "T gets one point per deviating cell");
+}
+
+DetectionParams DetectionOptions::resolve() const {
+  DetectionParams p = paramsFile_.empty() ? DetectionParams{} : readDetectionParams(paramsFile_);
+  // Route the flags through the same JSON validation as a file, so the checks live in one place.
+  nlohmann::json j = nlohmann::json::object();
+  auto set = [&](const char* group, const char* key, auto value) { j[group][key] = value; };
+  if (audioSigma_) set("audio", "sigma", *audioSigma_);
+  if (audioK_) set("audio", "k", *audioK_);
+  if (audioN_) set("audio", "n", *audioN_);
+  if (audioBackground_) set("audio", "background_s", *audioBackground_);
+  if (audioOneSided_) set("audio", "two_sided", false);
+  if (tactileSigma_) set("tactile", "sigma", *tactileSigma_);
+  if (tactileK_) set("tactile", "k", *tactileK_);
+  if (tactileN_) set("tactile", "n", *tactileN_);
+  if (tactileBackground_) set("tactile", "background_s", *tactileBackground_);
+  if (tactileOneSided_) set("tactile", "two_sided", false);
+  if (bins_) set("spectrogram", "bins", *bins_);
+  if (frame_) set("spectrogram", "frame_s", *frame_);
+  if (hop_) set("spectrogram", "hop_s", *hop_);
+  if (window_) set("spectrogram", "window", *window_);
+  if (dense_) j["dense_tactile_cloud"] = true;
+  detectionParamsFromJson(j.dump(), "command line", p);
+  return p;
+}
+
+}  // namespace actuate

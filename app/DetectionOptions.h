@@ -1,0 +1,28 @@
+#pragma once
+// Command-line flags for the detection parameters, shared by `detect` and (later) `process`.
+// Flags given on the command line override the --params file, which overrides the defaults.
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "model/EventDetector.h"
+
+namespace actuate {
+
+class DetectionOptions {
+ public:
+  void add(CLI::App& cmd);
+  // Defaults, then --params FILE, then the flags.
+  DetectionParams resolve() const;
+
+ private:
+  std::string paramsFile_;
+  std::optional<double> audioSigma_, tactileSigma_, audioBackground_, tactileBackground_;
+  std::optional<int> audioK_, tactileK_, audioN_, tactileN_, bins_;
+  std::optional<double> frame_, hop_;
+  std::optional<std::string> window_;
+  bool audioOneSided_ = false, tactileOneSided_ = false, dense_ = false;
+};
+
+}  // namespace actuate

@@ -1,0 +1,363 @@
+#include "EventDetector.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <thread>
+
+#include "Error.h"
+
+namespace actuate {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Background {
+  std::vector<float> mean, std;
+  std::size_t used = 0;  // samples in the window
+};
+
+// Mean and (population) standard deviation of each of `channels` channels over rows
+// [begin, end) of a row-major table, with the standard deviation floored.
+template <typename RowFn>
+Background makeBackground(std::size_t begin, std::size_t end, int channels, double stdFloor,
+                          RowFn row) {
+  Background bg;
+  bg.used = end > begin ? end - begin : 0;
+  std::vector<double> sum(static_cast<std::size_t>(channels), 0.0), sq(sum);
+  for (std::size_t r = begin; r < end; ++r) {
+    const float* v = row(r);
+    for (int c = 0; c < channels; ++c) {
+      sum[static_cast<std::size_t>(c)] += v[c];
+      sq[static_cast<std::size_t>(c)] += double(v[c]) * v[c];
+    }
+  }
+  bg.mean.resize(static_cast<std::size_t>(channels));
+  bg.std.resize(static_cast<std::size_t>(channels));
+  for (int c = 0; c < channels; ++c) {
+    const auto i = static_cast<std::size_t>(c);
+    const double n = std::max<double>(1.0, static_cast<double>(bg.used));
+    const double m = sum[i] / n;
+    const double var = std::max(0.0, sq[i] / n - m * m);
+    bg.mean[i] = static_cast<float>(m);
+    bg.std[i] = static_cast<float>(std::max(std::sqrt(var), stdFloor));
+  }
+  return bg;
+}
+
+// Deviations of one row against a background, in sigmas.
+inline void deviations(const float* v, const Background& bg, int channels, bool twoSided,
+                       float* out) {
+  for (int c = 0; c < channels; ++c) {
+    const auto i = static_cast<std::size_t>(c);
+    const float z = (v[c] - bg.mean[i]) / bg.std[i];
+    out[c] = twoSided ? std::abs(z) : z;
+  }
+}
+
+// Number of entries >= sigma in a descending row.
+inline int countAtLeast(const float* sortedDesc, int channels, double sigma) {
+  const float s = static_cast<float>(sigma);
+  return static_cast<int>(std::upper_bound(sortedDesc, sortedDesc + channels, s,
+                                           [](float x, float v) { return x > v; }) -
+                          sortedDesc);
+}
+
+// First index i such that rows i..i+n-1 all deviate, or nullopt.
+template <typename DeviatesFn>
+std::optional<std::size_t> firstRun(std::size_t rows, int n, DeviatesFn deviates) {
+  int run = 0;
+  for (std::size_t r = 0; r < rows; ++r) {
+    run = deviates(r) ? run + 1 : 0;
+    if (run >= std::max(n, 1)) return r + 1 - static_cast<std::size_t>(std::max(n, 1));
+  }
+  return std::nullopt;
+}
+
+std::size_t lowerTime(const std::vector<double>& t, double x) {
+  return static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), x) - t.begin());
+}
+
+}  // namespace
+
+int effectiveK(const ChannelDetectorParams& p, int channels) {
+  if (p.k > 0) return std::min(p.k, channels);
+  // ceil(channels / 3): 86 of 256 bands and 8 of 24 cells, the paper's numbers. (The paper
+  // writes floor(256/3) = 86, but floor gives 85; its 86 is what we keep.)
+  return std::max(1, (channels + 2) / 3);
+}
+
+struct EventDetector::Cache {
+  std::optional<SpectrogramParams> spectrogramParams;
+  Spectrogram spectrogram;
+
+  // Audio: per trial, the actuation stage's frames with their band deviations sorted.
+  struct AudioTable {
+    std::size_t firstFrame = 0, frames = 0;
+    std::vector<float> sorted;  // frames x bins
+    bool shortBackground = false;
+  };
+  std::optional<ChannelDetectorParams> audioBackground;
+  std::vector<AudioTable> audio;
+
+  // Tactile: per trial and array, the localization stage's samples.
+  struct TactileTable {
+    std::size_t firstSample = 0, samples = 0;
+    std::vector<float> dev;     // samples x cells, in sample order
+    std::vector<float> sorted;  // samples x cells, each row descending
+    std::vector<float> atActuation;  // cells' deviations at actuate_start (empty if no sample)
+    double actuationSampleTime = 0;
+    bool shortBackground = false;
+  };
+  std::optional<ChannelDetectorParams> tactileBackground;
+  std::vector<std::vector<TactileTable>> tactile;  // [trial][array]
+
+  Timings timings;
+  Counters counters;
+};
+
+EventDetector::EventDetector(const Session& session)
+    : session_(session), cache_(std::make_unique<Cache>()) {}
+EventDetector::~EventDetector() = default;
+
+const Spectrogram& EventDetector::spectrogram() const { return cache_->spectrogram; }
+EventDetector::Timings EventDetector::lastTimings() const { return cache_->timings; }
+EventDetector::Counters EventDetector::counters() const { return cache_->counters; }
+
+void EventDetector::prepare(const DetectionParams& params,
+                            const std::function<bool(double)>& progress) {
+  Cache& c = *cache_;
+  c.timings = {};
+  const bool needSpectrogram = !c.spectrogramParams || !(*c.spectrogramParams == params.spectrogram);
+  const bool needAudio = needSpectrogram || !c.audioBackground ||
+                         !c.audioBackground->sameBackground(params.audio);
+  const bool needTactile = !c.tactileBackground || !c.tactileBackground->sameBackground(params.tactile);
+  // Progress shares: the spectrogram dominates when it has to be computed.
+  const double specShare = needSpectrogram ? 0.8 : 0.0;
+  auto report = [&](double f) { return !progress || progress(f); };
+
+  if (needSpectrogram) {
+    const auto t0 = Clock::now();
+    c.spectrogramParams.reset();
+    c.spectrogram = computeSpectrogram(session_.audio.samples, session_.audio.sampleRate,
+                                       params.spectrogram,
+                                       [&](double f) { return report(f * specShare); });
+    c.spectrogramParams = params.spectrogram;
+    ++c.counters.spectrograms;
+    c.timings.spectrogramSeconds = secondsSince(t0);
+  }
+  const auto t1 = Clock::now();
+  const Spectrogram& S = c.spectrogram;
+  const int bins = S.bins;
+  const std::size_t nTrials = session_.trials.size();
+
+  if (needAudio) {
+    c.audioBackground.reset();
+    c.audio.assign(nTrials, {});
+    for (std::size_t ti = 0; ti < nTrials; ++ti) {
+      const Trial& t = session_.trials[ti];
+      Cache::AudioTable& tab = c.audio[ti];
+      const double bgStart = t.actuateStart - params.audio.backgroundSeconds;
+      const std::size_t b0 = S.frameAtOrAfter(std::max(0.0, bgStart));
+      const std::size_t b1 = S.frameAtOrAfter(t.actuateStart);
+      const std::size_t s1 = S.frameAtOrAfter(t.actuateEnd);
+      // Short: the window lost more than a hop to the recording's start (or has no frames).
+      const double expected = params.audio.backgroundSeconds * S.sampleRate / S.hop;
+      tab.shortBackground = bgStart < 0 || double(b1 - b0) + 1.0 < expected;
+      tab.firstFrame = b1;
+      if (b1 <= b0) continue;  // no background at all: nothing can be detected
+      const Background bg = makeBackground(b0, b1, bins, params.audio.stdFloor,
+                                           [&](std::size_t r) { return S.frame(r); });
+      tab.frames = s1 > b1 ? s1 - b1 : 0;
+      tab.sorted.resize(tab.frames * static_cast<std::size_t>(bins));
+      for (std::size_t f = 0; f < tab.frames; ++f) {
+        float* row = tab.sorted.data() + f * static_cast<std::size_t>(bins);
+        deviations(S.frame(b1 + f), bg, bins, params.audio.twoSided, row);
+        std::sort(row, row + bins, std::greater<float>());
+      }
+      if (ti % 16 == 0 && !report(specShare + (1 - specShare) * 0.5 * ti / nTrials))
+        throw Error("cancelled");
+    }
+    c.audioBackground = params.audio;
+    ++c.counters.audioTables;
+  }
+
+  if (needTactile) {
+    c.tactileBackground.reset();
+    c.tactile.assign(nTrials, {});
+    const TactileData& D = session_.tactile;
+    for (std::size_t ti = 0; ti < nTrials; ++ti) {
+      const Trial& t = session_.trials[ti];
+      c.tactile[ti].resize(session_.arrays.size());
+      const double bgStart = t.localizeStart - params.tactile.backgroundSeconds;
+      const std::size_t b0 = lowerTime(D.times, std::max(0.0, bgStart));
+      const std::size_t b1 = lowerTime(D.times, t.localizeStart);
+      const std::size_t s1 = lowerTime(D.times, t.localizeEnd);
+      // The actuation-stage contact is read at the last sample at or before actuate_start.
+      std::size_t actIndex = lowerTime(D.times, t.actuateStart);
+      if (actIndex < D.times.size() && D.times[actIndex] > t.actuateStart && actIndex > 0) --actIndex;
+      for (std::size_t a = 0; a < session_.arrays.size(); ++a) {
+        const int cells = session_.arrays[a].cellCount();
+        const int offset = session_.columnOffset(static_cast<int>(a));
+        Cache::TactileTable& tab = c.tactile[ti][a];
+        tab.firstSample = b1;
+        tab.shortBackground = bgStart < 0 || b1 - b0 < 2;
+        if (b1 <= b0) continue;
+        auto row = [&](std::size_t r) {
+          return D.values.data() + r * static_cast<std::size_t>(D.totalCells) + offset;
+        };
+        const Background bg = makeBackground(b0, b1, cells, params.tactile.stdFloor, row);
+        tab.samples = s1 > b1 ? s1 - b1 : 0;
+        tab.dev.resize(tab.samples * static_cast<std::size_t>(cells));
+        tab.sorted.resize(tab.dev.size());
+        for (std::size_t s = 0; s < tab.samples; ++s) {
+          float* dv = tab.dev.data() + s * static_cast<std::size_t>(cells);
+          deviations(row(b1 + s), bg, cells, params.tactile.twoSided, dv);
+          float* srt = tab.sorted.data() + s * static_cast<std::size_t>(cells);
+          std::copy(dv, dv + cells, srt);
+          std::sort(srt, srt + cells, std::greater<float>());
+        }
+        if (actIndex < D.times.size()) {
+          tab.atActuation.resize(static_cast<std::size_t>(cells));
+          deviations(row(actIndex), bg, cells, params.tactile.twoSided, tab.atActuation.data());
+          tab.actuationSampleTime = D.times[actIndex];
+        }
+      }
+      if (ti % 16 == 0 && !report(specShare + (1 - specShare) * (0.5 + 0.5 * ti / nTrials)))
+        throw Error("cancelled");
+    }
+    c.tactileBackground = params.tactile;
+    ++c.counters.tactileTables;
+  }
+  c.timings.backgroundSeconds = secondsSince(t1);
+  report(1.0);
+}
+
+DetectionResult EventDetector::detect(const DetectionParams& params,
+                                      const std::function<bool(double)>& progress) {
+  prepare(params, progress);
+  const Cache& c = *cache_;
+  const Spectrogram& S = c.spectrogram;
+  DetectionResult out;
+  out.audioK = effectiveK(params.audio, S.bins);
+  const int actuationArray = session_.arrayIndex(session_.actuationArray);
+  std::vector<char> localizes(session_.arrays.size(), 0);
+  for (const auto& name : session_.localizationArrays) {
+    const int i = session_.arrayIndex(name);
+    if (i >= 0) localizes[static_cast<std::size_t>(i)] = 1;
+  }
+
+  out.trials.resize(session_.trials.size());
+  for (std::size_t ti = 0; ti < session_.trials.size(); ++ti) {
+    const Trial& trial = session_.trials[ti];
+    TrialDetection& td = out.trials[ti];
+    td.trial = trial.index;
+    td.k = out.audioK;
+
+    // Audio: the actuation stage.
+    const auto& at = c.audio[ti];
+    td.firstFrame = at.firstFrame;
+    td.firstFrameTime = S.frames ? S.frameTime(std::min(at.firstFrame, S.frames - 1)) : 0;
+    td.backgroundShort = at.shortBackground;
+    td.frameCounts.resize(at.frames);
+    const std::size_t bins = static_cast<std::size_t>(S.bins);
+    for (std::size_t f = 0; f < at.frames; ++f)
+      td.frameCounts[f] = static_cast<std::uint16_t>(
+          countAtLeast(at.sorted.data() + f * bins, S.bins, params.audio.sigma));
+    const float sigmaA = static_cast<float>(params.audio.sigma);
+    const auto run = firstRun(at.frames, params.audio.n, [&](std::size_t f) {
+      return at.sorted[f * bins + static_cast<std::size_t>(out.audioK - 1)] >= sigmaA;
+    });
+    if (run) {
+      td.actuated = true;
+      td.actuationTime = S.frameTime(at.firstFrame + *run);
+    }
+
+    // Tactile: the localization stage, per array.
+    td.touches.resize(session_.arrays.size());
+    for (std::size_t a = 0; a < session_.arrays.size(); ++a) {
+      const TactileArrayLayout& layout = session_.arrays[a];
+      const int cells = layout.cellCount();
+      const auto& tab = c.tactile[ti][a];
+      ArrayTouch& touch = td.touches[a];
+      touch.array = static_cast<int>(a);
+      td.backgroundShort = td.backgroundShort || tab.shortBackground;
+      const int k = effectiveK(params.tactile, cells);
+      const float sigmaT = static_cast<float>(params.tactile.sigma);
+      const std::size_t ucells = static_cast<std::size_t>(cells);
+      touch.counts.resize(tab.samples);
+      for (std::size_t s = 0; s < tab.samples; ++s)
+        touch.counts[s] = static_cast<std::uint16_t>(
+            countAtLeast(tab.sorted.data() + s * ucells, cells, params.tactile.sigma));
+      if (tab.firstSample < session_.tactile.times.size())
+        touch.firstSampleTime = session_.tactile.times[tab.firstSample];
+      const auto trun = firstRun(tab.samples, params.tactile.n, [&](std::size_t s) {
+        return tab.sorted[s * ucells + static_cast<std::size_t>(k - 1)] >= sigmaT;
+      });
+      if (!trun) continue;
+      touch.touched = true;
+      touch.time = session_.tactile.times[tab.firstSample + *trun];
+      // Cells that deviate during the confirming run, weighted by their largest deviation.
+      std::vector<float> weight(ucells, 0.0f);
+      for (std::size_t s = *trun; s < *trun + static_cast<std::size_t>(std::max(1, params.tactile.n)); ++s)
+        for (std::size_t cidx = 0; cidx < ucells; ++cidx) {
+          const float d = tab.dev[s * ucells + cidx];
+          if (d >= sigmaT) weight[cidx] = std::max(weight[cidx], d);
+        }
+      double total = 0;
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (std::size_t cidx = 0; cidx < ucells; ++cidx)
+        if (weight[cidx] > 0) {
+          touch.cells.push_back(static_cast<int>(cidx));
+          touch.cellWeights.push_back(weight[cidx]);
+          centroid += weight[cidx] * layout.cellCentre(static_cast<int>(cidx));
+          total += weight[cidx];
+        }
+      touch.centroidLocal = total > 0 ? Eigen::Vector3d(centroid / total) : Eigen::Vector3d::Zero();
+      const auto poseIt = session_.poses.find(layout.name);
+      const Pose pose = poseIt != session_.poses.end() ? poseIt->second.at(touch.time) : Pose{};
+      touch.pointRobot = pose.apply(touch.centroidLocal);
+      if (!localizes[a]) continue;
+      if (params.densePerCell) {
+        for (int cell : touch.cells)
+          out.clouds.tactile.push_back({pose.apply(layout.cellCentre(cell)), trial.index,
+                                        static_cast<int>(a), touch.time});
+      } else {
+        out.clouds.tactile.push_back({touch.pointRobot, trial.index, static_cast<int>(a), touch.time});
+      }
+    }
+
+    // A+ / A-: the actuation array's contact centroid at actuate_start, else its centre.
+    if (actuationArray >= 0) {
+      const auto a = static_cast<std::size_t>(actuationArray);
+      const TactileArrayLayout& layout = session_.arrays[a];
+      const auto& tab = c.tactile[ti][a];
+      Eigen::Vector3d local = Eigen::Vector3d::Zero();
+      if (td.touches[a].touched) {
+        local = td.touches[a].centroidLocal;
+        double total = 0;
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        const float sigmaT = static_cast<float>(params.tactile.sigma);
+        for (std::size_t cidx = 0; cidx < tab.atActuation.size(); ++cidx)
+          if (tab.atActuation[cidx] >= sigmaT) {
+            sum += tab.atActuation[cidx] * layout.cellCentre(static_cast<int>(cidx));
+            total += tab.atActuation[cidx];
+          }
+        if (total > 0) local = sum / total;
+      }
+      const auto poseIt = session_.poses.find(layout.name);
+      const Pose pose = poseIt != session_.poses.end() ? poseIt->second.at(trial.actuateStart) : Pose{};
+      CloudPoint p{pose.apply(local), trial.index, actuationArray, trial.actuateStart};
+      (td.actuated ? out.clouds.positive : out.clouds.negative).push_back(p);
+    }
+  }
+  if (progress) progress(1.0);
+  return out;
+}
+
+}  // namespace actuate

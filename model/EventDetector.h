@@ -1,0 +1,125 @@
+#pragma once
+// Audio and tactile event detection (the paper's method) and the event clouds T, A+, A-.
+//
+// A background model holds each channel's (audio band or tactile cell) mean and standard
+// deviation over a window before a stage. A sample deviates when at least k channels are at least
+// sigma standard deviations from their means; n consecutive deviating samples make an event.
+//
+// Thresholds are cheap to change: EventDetector precomputes, for every sample of every searched
+// stage, its channels' deviations sorted in descending order. A sample deviates for (k, sigma)
+// exactly when its k-th largest deviation is >= sigma, so re-detection is one lookup per sample.
+// Only a change of spectrogram or background parameters redoes that precomputation.
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "Session.h"
+#include "Spectrogram.h"
+
+namespace actuate {
+
+struct ChannelDetectorParams {
+  double sigma = 2.5;
+  int k = -1;  // channels that must deviate; -1: ceil(channels / 3), i.e. 86 of 256, 8 of 24
+  int n = 5;   // consecutive deviating samples
+  bool twoSided = true;
+  double backgroundSeconds = 0.5;
+  double stdFloor = 0.5;  // standard deviations below this are raised to it (dB or raw units)
+
+  // The background-dependent part; a change here redoes the precomputation.
+  bool sameBackground(const ChannelDetectorParams& o) const {
+    return twoSided == o.twoSided && backgroundSeconds == o.backgroundSeconds && stdFloor == o.stdFloor;
+  }
+};
+
+struct DetectionParams {
+  SpectrogramParams spectrogram;
+  ChannelDetectorParams audio{2.5, -1, 5, true, 0.5, 0.5};
+  ChannelDetectorParams tactile{2.5, -1, 5, true, 1.0, 1.0};
+  bool densePerCell = false;  // T gets one point per deviating cell instead of one per touch
+};
+
+// k actually used for a detector with `channels` channels.
+int effectiveK(const ChannelDetectorParams& p, int channels);
+
+struct ArrayTouch {
+  int array = -1;  // index into Session::arrays
+  bool touched = false;
+  double time = std::numeric_limits<double>::quiet_NaN();  // first sample of the run
+  std::vector<int> cells;           // cells deviating over the confirming run
+  std::vector<float> cellWeights;   // their largest deviation (sigmas) over the run
+  Eigen::Vector3d centroidLocal = Eigen::Vector3d::Zero();  // weighted, array frame
+  Eigen::Vector3d pointRobot = Eigen::Vector3d::Zero();     // mapped by the pose at `time`
+  std::vector<std::uint16_t> counts;  // per sample of the localization stage: deviating cells
+  double firstSampleTime = 0;
+};
+
+struct TrialDetection {
+  int trial = 0;
+  bool actuated = false;
+  double actuationTime = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::uint16_t> frameCounts;  // per frame of the actuation stage: deviating bands
+  double firstFrameTime = 0;
+  std::size_t firstFrame = 0;
+  int k = 0;  // audio k used
+  std::vector<ArrayTouch> touches;  // one per array of Session::arrays (untouched ones too)
+  bool backgroundShort = false;     // a background window was cut short
+};
+
+struct CloudPoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // robot frame
+  int trial = 0;
+  int array = -1;
+  double time = 0;
+};
+
+struct EventClouds {
+  std::vector<CloudPoint> tactile;  // T
+  std::vector<CloudPoint> positive; // A+
+  std::vector<CloudPoint> negative; // A-
+};
+
+struct DetectionResult {
+  std::vector<TrialDetection> trials;
+  EventClouds clouds;
+  int audioK = 0;
+};
+
+class EventDetector {
+ public:
+  // Keeps a reference: the session must outlive the detector.
+  explicit EventDetector(const Session& session);
+  ~EventDetector();
+  EventDetector(const EventDetector&) = delete;
+  EventDetector& operator=(const EventDetector&) = delete;
+
+  // Computes what `params` needs and is not cached yet (spectrogram, backgrounds, sorted
+  // deviations). progress(fraction) may return false to cancel (throws Error("cancelled")).
+  void prepare(const DetectionParams& params, const std::function<bool(double)>& progress = {});
+  // Thresholds the precomputed tables (preparing first if needed) and builds the clouds.
+  DetectionResult detect(const DetectionParams& params,
+                         const std::function<bool(double)>& progress = {});
+
+  const Spectrogram& spectrogram() const;
+  // Times spent in the last prepare(), for reports and benchmarks.
+  struct Timings {
+    double spectrogramSeconds = 0, backgroundSeconds = 0;
+  };
+  Timings lastTimings() const;
+  // How often each precomputation has run (to check what a parameter change invalidates).
+  struct Counters {
+    int spectrograms = 0, audioTables = 0, tactileTables = 0;
+  };
+  Counters counters() const;
+
+ private:
+  struct Cache;
+  const Session& session_;
+  std::unique_ptr<Cache> cache_;
+};
+
+}  // namespace actuate

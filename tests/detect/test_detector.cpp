@@ -1,0 +1,254 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "SyntheticSession.h"
+#include "model/EventDetector.h"
+
+using namespace actuate;
+using namespace actuate::testing;
+
+namespace {
+
+constexpr int H = kExactHop;
+
+DetectionParams exactParams() {
+  DetectionParams p;
+  p.spectrogram.frameSeconds = kExactFrame / kExactRate;
+  p.spectrogram.hopSeconds = H / kExactRate;
+  p.spectrogram.window = WindowKind::Rectangular;
+  return p;
+}
+
+std::vector<int> bandRange(int first, int count) {
+  std::vector<int> b(static_cast<std::size_t>(count));
+  std::iota(b.begin(), b.end(), first);
+  return b;
+}
+
+// One trial: localization [1, 2), actuation [2, 4); 4 s of recording.
+Session oneTrial() { return exactSession(4.0, {{0, 1.0, 2.0, 2.0, 4.0}}); }
+
+// A burst of all bands that overlaps exactly `frames` frames, starting with frame f0: each
+// boundary sits half a hop inside or outside a frame, so no frame overlaps it by a sliver.
+void addBurst(Session& s, std::size_t f0, int frames) {
+  const std::size_t begin = (f0 + 2) * H - H / 2;
+  const std::size_t end = (f0 + frames - 1) * H + H / 2;
+  raiseBands(s, bandRange(1, 254), 20.0, begin, end);
+}
+
+}  // namespace
+
+TEST(AudioDetector, BurstIsAnEventExactlyFromNFrames) {
+  const std::size_t f0 = 230;  // frame centre at 2.31 s, inside the actuation stage
+  for (int frames : {3, 4, 5, 6, 9}) {
+    Session s = oneTrial();
+    addBurst(s, f0, frames);
+    EventDetector detector(s);
+    const DetectionResult r = detector.detect(exactParams());
+    ASSERT_EQ(r.trials.size(), 1u);
+    const TrialDetection& t = r.trials[0];
+    EXPECT_EQ(t.actuated, frames >= 5) << frames << " frames";
+    if (frames >= 5) {
+      EXPECT_NEAR(t.actuationTime, detector.spectrogram().frameTime(f0), 1e-9);
+    }
+    // The per-frame counts show exactly `frames` frames over the k line.
+    int over = 0;
+    for (auto c : t.frameCounts) over += c >= r.audioK ? 1 : 0;
+    EXPECT_EQ(over, frames);
+  }
+}
+
+TEST(AudioDetector, NIsAdjustable) {
+  Session s = oneTrial();
+  addBurst(s, 230, 4);
+  EventDetector detector(s);
+  DetectionParams p = exactParams();
+  EXPECT_FALSE(detector.detect(p).trials[0].actuated);
+  p.audio.n = 4;
+  EXPECT_TRUE(detector.detect(p).trials[0].actuated);
+}
+
+TEST(AudioDetector, KBoundary) {
+  for (int raised : {85, 86, 87}) {
+    Session s = oneTrial();
+    raiseBands(s, bandRange(20, raised), 10.0, static_cast<std::size_t>(2.5 * kExactRate),
+               static_cast<std::size_t>(3.0 * kExactRate));
+    EventDetector detector(s);
+    const DetectionResult r = detector.detect(exactParams());
+    EXPECT_EQ(r.audioK, 86);  // ceil(256 / 3), the paper's 86
+    EXPECT_EQ(r.trials[0].actuated, raised >= 86) << raised << " bands";
+    if (raised >= 86) {
+      EXPECT_NEAR(r.trials[0].actuationTime, 2.5, 2.0 * H / kExactRate);
+    }
+  }
+}
+
+TEST(AudioDetector, SigmaBoundary) {
+  // The background is identical in every frame, so each band's std is the floor (1 dB here);
+  // bands raised by 3 dB deviate by exactly 3 sigma.
+  Session s = oneTrial();
+  raiseBands(s, bandRange(10, 120), 3.0, static_cast<std::size_t>(2.5 * kExactRate),
+             static_cast<std::size_t>(3.0 * kExactRate));
+  EventDetector detector(s);
+  DetectionParams p = exactParams();
+  p.audio.stdFloor = 1.0;
+  p.audio.sigma = 2.9;
+  EXPECT_TRUE(detector.detect(p).trials[0].actuated);
+  p.audio.sigma = 3.1;
+  EXPECT_FALSE(detector.detect(p).trials[0].actuated);
+  // One-sided: a drop in level is no event, a rise is.
+  p.audio.sigma = 2.5;
+  p.audio.twoSided = false;
+  EXPECT_TRUE(detector.detect(p).trials[0].actuated);
+}
+
+TEST(AudioDetector, OneSidedIgnoresQuieterFrames) {
+  Session s = oneTrial();
+  // Cancel the background in 150 bands (a 60 dB drop) for half a second.
+  raiseBands(s, bandRange(50, 150), -200.0, static_cast<std::size_t>(2.5 * kExactRate),
+             static_cast<std::size_t>(3.0 * kExactRate));
+  EventDetector detector(s);
+  DetectionParams p = exactParams();
+  EXPECT_TRUE(detector.detect(p).trials[0].actuated);
+  p.audio.twoSided = false;
+  EXPECT_FALSE(detector.detect(p).trials[0].actuated);
+}
+
+TEST(AudioDetector, ThresholdChangesReuseThePrecomputation) {
+  Session s = oneTrial();
+  addBurst(s, 230, 6);
+  EventDetector detector(s);
+  DetectionParams p = exactParams();
+  detector.detect(p);
+  p.audio.sigma = 3.5;
+  p.audio.k = 100;
+  p.audio.n = 3;
+  p.tactile.sigma = 4;
+  p.tactile.k = 3;
+  detector.detect(p);
+  EXPECT_EQ(detector.counters().spectrograms, 1);
+  EXPECT_EQ(detector.counters().audioTables, 1);
+  EXPECT_EQ(detector.counters().tactileTables, 1);
+  p.audio.backgroundSeconds = 0.3;  // the audio background only
+  detector.detect(p);
+  EXPECT_EQ(detector.counters().spectrograms, 1);
+  EXPECT_EQ(detector.counters().audioTables, 2);
+  EXPECT_EQ(detector.counters().tactileTables, 1);
+  p.spectrogram.bins = 128;
+  detector.detect(p);
+  EXPECT_EQ(detector.counters().spectrograms, 2);
+}
+
+TEST(AudioDetector, SilenceAndConstantChannelsGiveNoEventAndNoNaN) {
+  Session s = oneTrial();
+  std::fill(s.audio.samples.begin(), s.audio.samples.end(), 0.0f);
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(exactParams());
+  EXPECT_FALSE(r.trials[0].actuated);
+  for (auto c : r.trials[0].frameCounts) EXPECT_EQ(c, 0);
+  for (const auto& t : r.trials[0].touches) EXPECT_FALSE(t.touched);
+  ASSERT_EQ(r.clouds.negative.size(), 1u);
+  EXPECT_TRUE(r.clouds.negative[0].position.allFinite());
+}
+
+TEST(AudioDetector, BackgroundWindowCutShort) {
+  // Actuation at 0.2 s leaves 0.2 s of the 0.5 s audio background; detection still works from
+  // what there is, and the trial is flagged.
+  Session s = exactSession(3.0, {{0, 0.05, 0.2, 0.2, 2.0}});
+  addBurst(s, 100, 8);
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(exactParams());
+  EXPECT_TRUE(r.trials[0].backgroundShort);
+  EXPECT_TRUE(r.trials[0].actuated);
+  // A stage that starts before the first frame has no background at all: no event, flagged.
+  Session none = exactSession(3.0, {{0, 0.001, 0.002, 0.005, 2.0}});
+  addBurst(none, 100, 8);
+  EventDetector d2(none);
+  const DetectionResult r2 = d2.detect(exactParams());
+  EXPECT_TRUE(r2.trials[0].backgroundShort);
+  EXPECT_FALSE(r2.trials[0].actuated);
+}
+
+namespace {
+// Raises `cells` of array 0 by `amount` for tactile samples [first, first + count).
+void pressCells(Session& s, const std::vector<int>& cells, float amount, std::size_t first,
+                std::size_t count) {
+  for (std::size_t i = first; i < first + count; ++i)
+    for (int c : cells) s.tactile.values[i * 24 + static_cast<std::size_t>(c)] += amount;
+}
+}  // namespace
+
+TEST(TactileDetector, KAndNBoundaries) {
+  // Localization [1, 2) s = samples 100..199. Constant cells: the std is the floor (1.0), so
+  // +10 is 10 sigma.
+  struct Case {
+    int cells;
+    std::size_t samples;
+    bool touch;
+  };
+  for (const Case& c : {Case{8, 5, true}, Case{7, 5, false}, Case{8, 4, false}, Case{24, 30, true}}) {
+    Session s = oneTrial();
+    std::vector<int> cells(static_cast<std::size_t>(c.cells));
+    std::iota(cells.begin(), cells.end(), 0);
+    pressCells(s, cells, 10.0f, 150, c.samples);
+    EventDetector detector(s);
+    const DetectionResult r = detector.detect(exactParams());
+    const ArrayTouch& t = r.trials[0].touches[0];
+    EXPECT_EQ(t.touched, c.touch) << c.cells << " cells, " << c.samples << " samples";
+    if (c.touch) {
+      EXPECT_NEAR(t.time, 1.50, 1e-9);
+      EXPECT_EQ(t.cells.size(), static_cast<std::size_t>(c.cells));
+      ASSERT_EQ(r.clouds.tactile.size(), 1u);
+      EXPECT_EQ(r.clouds.tactile[0].trial, 0);
+      EXPECT_EQ(r.clouds.tactile[0].array, 0);
+    } else {
+      EXPECT_TRUE(r.clouds.tactile.empty());
+    }
+  }
+}
+
+TEST(TactileDetector, CentroidIsWeightedAndMappedByThePose) {
+  Session s = oneTrial();
+  // Cells 7..10 and 13..16 of a 4x6 array (rows 1-2, cols 1-4), plus cell 8 pressed harder.
+  const std::vector<int> cells = {7, 8, 9, 10, 13, 14, 15, 16};
+  pressCells(s, cells, 10.0f, 150, 40);
+  pressCells(s, {8}, 10.0f, 150, 40);
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(exactParams());
+  const ArrayTouch& t = r.trials[0].touches[0];
+  ASSERT_TRUE(t.touched);
+  const TactileArrayLayout& layout = s.arrays[0];
+  Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+  double total = 0;
+  for (int c : cells) {
+    const double w = c == 8 ? 20.0 : 10.0;
+    expected += w * layout.cellCentre(c);
+    total += w;
+  }
+  expected /= total;
+  EXPECT_LT((t.centroidLocal - expected).norm(), 1e-6);
+  const Pose pose = s.poses.at("f3").at(t.time);
+  EXPECT_LT((r.clouds.tactile[0].position - pose.apply(expected)).norm(), 1e-6);
+  // A+/A-: the actuation array's contact at actuate_start (still pressed at 2.0 s? no: released
+  // at 1.9 s), so its touch centroid is used; no audio event, so the point goes to A-.
+  ASSERT_EQ(r.clouds.negative.size(), 1u);
+  EXPECT_LT((r.clouds.negative[0].position - pose.apply(expected)).norm(), 1e-6);
+
+  DetectionParams dense = exactParams();
+  dense.densePerCell = true;
+  EXPECT_EQ(detector.detect(dense).clouds.tactile.size(), cells.size());
+}
+
+TEST(TactileDetector, UntouchedActuationArrayUsesItsCentre) {
+  Session s = oneTrial();
+  addBurst(s, 230, 6);
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(exactParams());
+  ASSERT_EQ(r.clouds.positive.size(), 1u);
+  EXPECT_TRUE(r.clouds.negative.empty());
+  const Pose pose = s.poses.at("f3").at(2.0);
+  EXPECT_LT((r.clouds.positive[0].position - pose.position).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(r.clouds.positive[0].time, 2.0);
+}
