@@ -1,0 +1,20 @@
+#pragma once
+#include <filesystem>
+#include <functional>
+
+#include "model/SessionSimulator.h"
+#include "model/ToolModel.h"
+
+namespace actuate {
+
+// Simulates a session of `tool` and writes it, with the tool's mesh as the session's model,
+// into `folder` (created if needed).
+void writeSimulatedSession(const ToolModel& tool, const SimulatorParams& params,
+                           const std::filesystem::path& folder,
+                           const std::function<void(double)>& progress = {});
+
+// The built-in demo: a 120-trial drill session, seed 1. Simulated into `folder` unless a valid
+// one is already there; returns the folder.
+std::filesystem::path ensureDemoSession(const std::filesystem::path& folder);
+
+}  // namespace actuate
