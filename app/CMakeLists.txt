@@ -1,12 +1,19 @@
 # app/: entry points, wiring only.
-add_executable(actuate-cli cli_main.cpp CliCommands.cpp InspectCommand.cpp SimulateCommand.cpp)
-target_link_libraries(actuate-cli PRIVATE actuate_io actuate_warnings CLI11::CLI11
+# What both executables share (simulating the demo session into a folder).
+add_library(actuate_app_common STATIC DemoSession.cpp)
+target_link_libraries(actuate_app_common PUBLIC actuate_io PRIVATE actuate_warnings)
+
+add_executable(actuate-cli cli_main.cpp CliCommands.cpp InspectCommand.cpp SimulateCommand.cpp
+  DetectCommand.cpp DetectionOptions.cpp)
+target_link_libraries(actuate-cli PRIVATE actuate_app_common actuate_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
 install(TARGETS actuate-cli RUNTIME DESTINATION bin)
 
 if(ACTUATE_BUILD_GUI)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent)
   add_executable(actuate gui_main.cpp MainWindow.cpp)
-  target_link_libraries(actuate PRIVATE actuate_widgets actuate_io actuate_warnings)
+  target_link_libraries(actuate PRIVATE actuate_widgets actuate_app_common Qt5::Concurrent
+    actuate_warnings)
   set_target_properties(actuate PROPERTIES AUTOMOC ON)
   install(TARGETS actuate RUNTIME DESTINATION bin)
 endif()

@@ -13,6 +13,7 @@ int runCli(int argc, char** argv) {
   app.require_subcommand(1);
   addInspectCommand(app);
   addSimulateCommand(app);
+  addDetectCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,5 +10,6 @@ int runCli(int argc, char** argv);
 // Each subcommand registers itself; its callback throws actuate::Error on failure.
 void addInspectCommand(CLI::App& app);
 void addSimulateCommand(CLI::App& app);
+void addDetectCommand(CLI::App& app);
 
 }  // namespace actuate
