@@ -32,12 +32,18 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 find_package(assimp REQUIRED)
-find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features filters registration)
 find_package(Threads REQUIRED)
 
 # The project's version and data paths reach the code through one generated header.
 set(ACTUATE_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
   "Third-party test data (tests skip where it is absent)")
+# PCL's include list carries /usr/include itself, which as -isystem breaks libstdc++'s
+# #include_next; drop it. Its definitions come with a -D prefix that CMake adds again.
+set(ACTUATE_PCL_INCLUDES ${PCL_INCLUDE_DIRS})
+list(REMOVE_ITEM ACTUATE_PCL_INCLUDES /usr/include)
+string(REPLACE "-D" "" ACTUATE_PCL_DEFINITIONS "${PCL_DEFINITIONS}")
+
 configure_file(model/Version.h.in ${CMAKE_BINARY_DIR}/generated/actuate/Version.h @ONLY)
 
 add_subdirectory(model)

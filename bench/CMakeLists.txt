@@ -10,3 +10,7 @@ add_executable(bench_detection bench_detection.cpp)
 target_link_libraries(bench_detection PRIVATE actuate_model benchmark::benchmark actuate_warnings
   opencv_core PkgConfig::FFTW3F)
 target_include_directories(bench_detection SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# eval_registration: accuracy of automatic and seeded registration on simulated sessions.
+add_executable(eval_registration eval_registration.cpp)
+target_link_libraries(eval_registration PRIVATE actuate_model actuate_warnings)

@@ -1,0 +1,73 @@
+#include "Pipeline.h"
+
+#include "Error.h"
+
+namespace actuate {
+
+PointCloud combinedEventCloud(const EventClouds& clouds) {
+  PointCloud c;
+  for (const auto* part : {&clouds.tactile, &clouds.positive, &clouds.negative})
+    for (const auto& p : *part) c.points.push_back(p.position);
+  return c;
+}
+
+std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& points,
+                                             const Eigen::Matrix4d& transform) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.push_back((transform * p.position.homogeneous()).head<3>());
+  return out;
+}
+
+Pipeline::Pipeline(const Session& session, PointCloud modelCloud)
+    : session_(session), model_(std::move(modelCloud)),
+      detector_(std::make_unique<EventDetector>(session)) {
+  registrationEngine_.setTarget(model_);
+}
+
+Pipeline::~Pipeline() = default;
+
+const DetectionResult& Pipeline::detect(const DetectionParams& params, const Progress& progress) {
+  detection_ = detector_->detect(params, progress);
+  // The clouds changed: the old registration no longer describes them.
+  registration_.reset();
+  densityStale_ = true;
+  return *detection_;
+}
+
+const RegistrationResult& Pipeline::registerEvents(const RegistrationParams& params,
+                                                   const ManualSeed& seed,
+                                                   const Progress& progress) {
+  if (!detection_) throw Error("detect events before registering them");
+  const PointCloud c = combinedEventCloud(detection_->clouds);
+  pairFit_.reset();
+  if (!seed.pairs.empty()) {
+    pairFit_ = fitRigidFromPairs(seed.pairs);
+    registration_ = registrationEngine_.align(c, params, &pairFit_->transform, progress);
+  } else if (seed.transform) {
+    registration_ = registrationEngine_.align(c, params, &*seed.transform, progress);
+  } else {
+    registration_ = registrationEngine_.align(c, params, nullptr, progress);
+  }
+  densityStale_ = true;
+  return *registration_;
+}
+
+Eigen::Matrix4d Pipeline::modelFromRobot() const {
+  return registration_ ? registration_->transform : Eigen::Matrix4d::Identity();
+}
+
+const DensityResult& Pipeline::density(const DensityParams& params) {
+  if (!detection_) throw Error("detect events before estimating the density");
+  const bool same = densityParams_ && densityParams_->radius == params.radius &&
+                    densityParams_->minEvidence == params.minEvidence;
+  if (density_ && same && !densityStale_) return *density_;
+  const Eigen::Matrix4d T = modelFromRobot();
+  density_ = estimateDensity(model_.points, transformPoints(detection_->clouds.positive, T),
+                             transformPoints(detection_->clouds.negative, T), params);
+  densityParams_ = params;
+  densityStale_ = false;
+  return *density_;
+}
+
+}  // namespace actuate

@@ -1,0 +1,75 @@
+#pragma once
+// The whole method on one session: detection -> clouds -> registration onto the model cloud P ->
+// density on P. Each stage keeps its result and is recomputed only when its own parameters or an
+// earlier stage change (a new d recomputes only the density; a new sigma re-detects, and the
+// registration then waits for an explicit request).
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "DensityEstimator.h"
+#include "EventDetector.h"
+#include "Mesh.h"
+#include "Registration.h"
+#include "Session.h"
+
+namespace actuate {
+
+struct PipelineParams {
+  DetectionParams detection;
+  RegistrationParams registration;
+  DensityParams density;
+};
+
+// A manual seed: an explicit transform, or point pairs (C point, P point) fitted rigidly.
+struct ManualSeed {
+  std::optional<Eigen::Matrix4d> transform;
+  std::vector<PointPair> pairs;
+  bool empty() const { return !transform && pairs.empty(); }
+};
+
+// C = T u A+ u A-, in the robot frame.
+PointCloud combinedEventCloud(const EventClouds& clouds);
+// Points of a cloud mapped by a 4x4 transform.
+std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& points,
+                                             const Eigen::Matrix4d& transform);
+
+class Pipeline {
+ public:
+  using Progress = std::function<bool(double)>;
+  // Keeps a reference to the session; the model cloud is copied.
+  Pipeline(const Session& session, PointCloud modelCloud);
+  ~Pipeline();
+
+  const DetectionResult& detect(const DetectionParams& params, const Progress& progress = {});
+  // Registers C onto P: SAC-IA + ICP, or ICP from the seed when one is given. Needs detect().
+  const RegistrationResult& registerEvents(const RegistrationParams& params,
+                                           const ManualSeed& seed = {},
+                                           const Progress& progress = {});
+  // Uses the registration's transform (identity before any registration). Needs detect().
+  const DensityResult& density(const DensityParams& params);
+
+  const Session& session() const { return session_; }
+  const PointCloud& modelCloud() const { return model_; }
+  const DetectionResult* detection() const { return detection_ ? &*detection_ : nullptr; }
+  const RegistrationResult* registration() const { return registration_ ? &*registration_ : nullptr; }
+  const std::optional<PairFit>& pairFit() const { return pairFit_; }
+  Eigen::Matrix4d modelFromRobot() const;
+  EventDetector& detector() { return *detector_; }
+
+ private:
+  const Session& session_;
+  PointCloud model_;
+  std::unique_ptr<EventDetector> detector_;
+  Registration registrationEngine_;
+  std::optional<DetectionResult> detection_;
+  std::optional<RegistrationResult> registration_;
+  std::optional<PairFit> pairFit_;
+  std::optional<DensityResult> density_;
+  std::optional<DensityParams> densityParams_;
+  bool densityStale_ = true;
+};
+
+}  // namespace actuate

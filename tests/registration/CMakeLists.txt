@@ -1,0 +1,1 @@
+actuate_add_gtest(test_registration SOURCES test_registration.cpp test_density.cpp LIBS actuate_io)

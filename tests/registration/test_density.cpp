@@ -1,0 +1,52 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "model/DensityEstimator.h"
+#include "model/Error.h"
+#include "model/Random.h"
+
+using namespace actuate;
+
+TEST(Density, CountsWithinRadiusAndLeavesNoEvidenceUndefined) {
+  const std::vector<Eigen::Vector3d> model = {{0, 0, 0}, {0.05, 0, 0}, {1, 1, 1}};
+  const std::vector<Eigen::Vector3d> pos = {{0.01, 0, 0}, {0.0, 0.059, 0}};
+  const std::vector<Eigen::Vector3d> neg = {{0.1, 0, 0}, {-0.061, 0, 0}};
+  DensityParams p;  // d = 6 cm
+  const DensityResult r = estimateDensity(model, pos, neg, p);
+  EXPECT_EQ(r.nPlus[0], 2u);
+  EXPECT_EQ(r.nMinus[0], 0u);  // the negative at 6.1 cm is outside
+  EXPECT_FLOAT_EQ(r.F[0], 1.0f);
+  EXPECT_EQ(r.nPlus[1], 1u);   // (0, 0.059, 0) is 7.7 cm from (0.05, 0, 0)
+  EXPECT_EQ(r.nMinus[1], 1u);
+  EXPECT_FLOAT_EQ(r.F[1], 0.5f);
+  EXPECT_TRUE(std::isnan(r.F[2]));  // no evidence: undefined, not zero
+  EXPECT_EQ(r.withEvidence, 2u);
+  p.minEvidence = 3;
+  EXPECT_EQ(estimateDensity(model, pos, neg, p).withEvidence, 0u);
+}
+
+TEST(Density, GridEqualsBruteForce) {
+  Random rng(11);
+  std::vector<Eigen::Vector3d> model, pos, neg;
+  for (int i = 0; i < 30000; ++i) model.emplace_back(rng.uniform(-0.15, 0.15), rng.uniform(-0.1, 0.1), rng.uniform(0, 0.2));
+  for (int i = 0; i < 300; ++i)
+    (i % 3 ? neg : pos).emplace_back(rng.uniform(-0.15, 0.15), rng.uniform(-0.1, 0.1), rng.uniform(0, 0.2));
+  for (double d : {0.01, 0.06, 0.2}) {
+    DensityParams p;
+    p.radius = d;
+    const DensityResult a = estimateDensity(model, pos, neg, p);
+    const DensityResult b = estimateDensityBruteForce(model, pos, neg, p);
+    EXPECT_EQ(a.nPlus, b.nPlus) << d;
+    EXPECT_EQ(a.nMinus, b.nMinus) << d;
+    EXPECT_EQ(a.withEvidence, b.withEvidence) << d;
+  }
+}
+
+TEST(Density, BadParametersAreErrors) {
+  DensityParams p;
+  p.radius = 0;
+  EXPECT_THROW(estimateDensity({}, {}, {}, p), Error);
+  p.radius = 0.06;
+  EXPECT_THROW(estimateDensity({{0, 0, 0}}, {{NAN, 0, 0}}, {}, p), Error);
+}

@@ -1,0 +1,188 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+
+#include "io/ModelIO.h"
+#include "model/Error.h"
+#include "model/Random.h"
+#include "model/Registration.h"
+
+using namespace actuate;
+namespace fs = std::filesystem;
+
+namespace {
+
+Eigen::Matrix4d knownTransform() {
+  Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+  t.topLeftCorner<3, 3>() =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+  t.topRightCorner<3, 1>() = Eigen::Vector3d(0.3, -0.2, 0.5);
+  return t;
+}
+
+Eigen::Vector3d apply(const Eigen::Matrix4d& t, const Eigen::Vector3d& p) {
+  return (t * p.homogeneous()).head<3>();
+}
+
+fs::path bunny(const char* name) { return fs::path(ACTUATE_SHARED_DATA_DIR) / "pcl_bunny" / name; }
+
+}  // namespace
+
+TEST(PairFit, RecoversAKnownTransform) {
+  const Eigen::Matrix4d truth = knownTransform();
+  for (int n : {3, 4, 8}) {
+    std::vector<PointPair> pairs;
+    Random rng(static_cast<std::uint64_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d s(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+      pairs.push_back({s, apply(truth, s)});
+    }
+    const PairFit fit = fitRigidFromPairs(pairs);
+    EXPECT_LT((fit.transform - truth).norm(), 1e-9) << n << " pairs";
+    ASSERT_EQ(fit.residuals.size(), static_cast<std::size_t>(n));
+    for (double r : fit.residuals) EXPECT_LT(r, 1e-9);
+  }
+}
+
+TEST(PairFit, ResidualsShowAMisplacedPair) {
+  const Eigen::Matrix4d truth = knownTransform();
+  std::vector<PointPair> pairs;
+  for (const Eigen::Vector3d& s : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0, 0),
+                                   Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d(0, 0, 0.1),
+                                   Eigen::Vector3d(0.1, 0.1, 0.1)})
+    pairs.push_back({s, apply(truth, s)});
+  pairs[4].target += Eigen::Vector3d(0.02, 0, 0);  // a 2 cm mistake in one pick
+  const PairFit fit = fitRigidFromPairs(pairs);
+  const auto worst = std::max_element(fit.residuals.begin(), fit.residuals.end()) - fit.residuals.begin();
+  EXPECT_EQ(worst, 4);
+  EXPECT_GT(fit.rmse, 0.003);
+}
+
+TEST(PairFit, RefusesDegeneratePairs) {
+  auto message = [](const std::vector<PointPair>& pairs) {
+    try {
+      fitRigidFromPairs(pairs);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const Eigen::Vector3d a(0, 0, 0), b(0.1, 0, 0), c(0, 0.1, 0), d(0.2, 0, 0);
+  EXPECT_NE(message({{a, a}, {b, b}}).find("at least three point pairs (2 given)"), std::string::npos);
+  EXPECT_NE(message({{a, a}, {b, b}, {a, c}}).find("pairs 1 and 3 have the same event-cloud point"),
+            std::string::npos);
+  EXPECT_NE(message({{a, a}, {b, b}, {c, b}}).find("same model point"), std::string::npos);
+  EXPECT_NE(message({{a, a}, {b, b}, {d, d}}).find("lie on one line"), std::string::npos);
+  EXPECT_EQ(message({{a, a}, {b, b}, {c, c}}), "no error");
+}
+
+TEST(Registration, BadInputsAreErrorsNotCrashes) {
+  Registration reg;
+  PointCloud empty, one, withNan, ok;
+  one.points = {Eigen::Vector3d(0, 0, 0)};
+  ok.points = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1)};
+  withNan = ok;
+  withNan.points[2].x() = std::nan("");
+  EXPECT_THROW(reg.setTarget(empty), Error);
+  EXPECT_THROW(reg.setTarget(one), Error);
+  EXPECT_THROW(reg.setTarget(withNan), Error);
+  EXPECT_THROW(reg.align(ok, RegistrationParams{}), Error);  // no target yet
+  reg.setTarget(ok);
+  EXPECT_THROW(reg.align(empty, RegistrationParams{}), Error);
+  EXPECT_THROW(reg.align(withNan, RegistrationParams{}), Error);
+  RegistrationParams bad;
+  bad.featureRadius = bad.normalRadius / 2;
+  EXPECT_THROW(reg.align(ok, bad), Error);
+}
+
+TEST(Registration, PclBunnyIcpGivesPclsExpectedTransform) {
+  if (!fs::exists(bunny("bun0.pcd"))) GTEST_SKIP() << "../shared/data is absent";
+  // PCL's test_registration.cpp: ICP bun0 -> bun4, 50 iterations, max correspondence 0.05.
+  const PointCloud source = readPointCloud(bunny("bun0.pcd"));
+  const PointCloud target = readPointCloud(bunny("bun4.pcd"));
+  Registration reg;
+  reg.setTarget(target);
+  RegistrationParams p;
+  p.method = RegistrationParams::Method::Icp;
+  p.icpIterations = 50;
+  p.icpMaxCorrespondence = 0.05;
+  p.icpTransformationEpsilon = 0;  // PCL's test runs all 50 iterations
+  p.icpFitnessEpsilon = 0;
+  const RegistrationResult r = reg.align(source, p);
+  Eigen::Matrix4d expected;
+  expected << 0.8806, 0.0365, -0.4724, 0.03453, -0.02354, 0.9992, 0.03326, -0.001519, 0.4732,
+      -0.01817, 0.8808, 0.04116, 0, 0, 0, 1;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) EXPECT_NEAR(r.transform(i, j), expected(i, j), 1e-3) << i << "," << j;
+}
+
+TEST(Registration, PclBunnySacIaReachesPclsFitness) {
+  if (!fs::exists(bunny("bun0.pcd"))) GTEST_SKIP() << "../shared/data is absent";
+  // PCL's test_sac_ia.cpp: bun0 moved by +100 m in x and 90 degrees about z, aligned back onto
+  // bun0 with normal/FPFH radius 0.05, min sample distance 0.05, max correspondence 0.1,
+  // 1000 iterations; expects a fitness below 5e-4.
+  const PointCloud target = readPointCloud(bunny("bun0.pcd"));
+  Eigen::Matrix4d move = Eigen::Matrix4d::Identity();
+  move.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  move(0, 3) = 100;
+  PointCloud source;
+  for (const auto& q : target.points) source.points.push_back(apply(move, q));
+  PointCloud targetNoNormals;
+  targetNoNormals.points = target.points;  // normals estimated, as in PCL's test
+  Registration reg;
+  reg.setTarget(targetNoNormals);
+  RegistrationParams p;
+  p.normalRadius = 0.05;
+  p.featureRadius = 0.05 + 1e-9;
+  p.modelVoxel = 0;
+  p.minSampleDistance = 0.05;
+  p.sacMaxCorrespondence = 0.1;
+  p.sacIterations = 1000;
+  p.correspondenceRandomness = 10;
+  p.icpMaxCorrespondence = 0.05;
+  const RegistrationResult r = reg.align(source, p);
+  EXPECT_LT(r.fitness, 5e-4);
+  EXPECT_LT(rotationErrorDeg(r.transform, move.inverse()), 2.0);
+  // Reproducible: the same seed gives the same transform.
+  const RegistrationResult again = reg.align(source, p);
+  EXPECT_EQ(again.transform, r.transform);
+  EXPECT_EQ(reg.targetFeatureComputations(), 1);  // the target's features were reused
+}
+
+TEST(Registration, SeedRecoversKnownTransformAndLimitsCorrections) {
+  // A box surface as the target; the source is a known transform of part of it.
+  PointCloud target;
+  Random rng(4);
+  for (int i = 0; i < 4000; ++i) {
+    const int face = i % 3;
+    Eigen::Vector3d p(rng.uniform(0, 0.1), rng.uniform(0, 0.06), rng.uniform(0, 0.04));
+    p[face] = face == 0 ? 0.1 * (i % 2) : face == 1 ? 0.06 * (i % 2) : 0.04 * (i % 2);
+    target.points.push_back(p);
+  }
+  const Eigen::Matrix4d truth = knownTransform();  // target -> source
+  PointCloud source;
+  for (std::size_t i = 0; i < target.size(); i += 10) source.points.push_back(apply(truth, target.points[i]));
+  Registration reg;
+  reg.setTarget(target);
+  RegistrationParams p;
+  Eigen::Matrix4d seed = truth.inverse();
+  Eigen::Matrix4d nudge = Eigen::Matrix4d::Identity();
+  nudge.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  nudge(0, 3) = 0.004;
+  seed = nudge * seed;
+  const RegistrationResult r = reg.align(source, p, &seed);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(rotationErrorDeg(r.transform, truth.inverse()), 0.1);
+  EXPECT_LT(translationError(r.transform, truth.inverse()), 0.0005);
+  EXPECT_LT(r.inlierRmse, 1e-4);
+  EXPECT_GT(r.inlierFraction, 0.99);
+  EXPECT_GT(r.icpIterations, 0);
+  // Limited to 1 mm corrections, the 4 mm correction is refused and the seed kept.
+  p.maxCorrectionTranslation = 0.001;
+  const RegistrationResult limited = reg.align(source, p, &seed);
+  EXPECT_TRUE(limited.correctionRefused);
+  EXPECT_EQ(limited.transform, seed);
+  // Stop: a progress callback that says no cancels the run.
+  EXPECT_THROW(reg.align(source, RegistrationParams{}, &seed, [](double) { return false; }), Error);
+}
