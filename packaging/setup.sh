@@ -10,6 +10,8 @@ case "$mode" in demo|test) ;; *) echo "usage: $0 demo|test" >&2; exit 2 ;; esac
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${ACTUATE_BUILD_DIR:-$root/build}"
 jobs="${ACTUATE_JOBS:-$(nproc)}"
+# ccache keyed on paths relative to the checkout, so a fresh clone reuses earlier builds.
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 
 bash "$root/packaging/install-deps.sh"
 

@@ -1,11 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# actuate_add_gtest(NAME SOURCES a.cpp ... LIBS lib ... [XVFB])
+# actuate_add_gtest(NAME SOURCES a.cpp ... LIBS lib ... [XVFB] [NEEDS_CLI])
 # One executable per test folder, each GoogleTest case a CTest test. Paths reach tests as
 # compile definitions (never through the working directory).
 function(actuate_add_gtest name)
-  cmake_parse_arguments(T "XVFB" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "XVFB;NEEDS_CLI" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main actuate_warnings)
   target_compile_definitions(${name} PRIVATE
@@ -14,7 +14,10 @@ function(actuate_add_gtest name)
     ACTUATE_CLI="$<TARGET_FILE:actuate-cli>"
     ACTUATE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
-  add_dependencies(${name} actuate-cli)
+  # Only tests that run the CLI wait for it, so one layer's half-done work blocks no other.
+  if(T_NEEDS_CLI)
+    add_dependencies(${name} actuate-cli)
+  endif()
   if(T_XVFB)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gui;xvfb")
   else()
