@@ -238,6 +238,33 @@ void EventDetector::prepare(const DetectionParams& params,
   report(1.0);
 }
 
+std::vector<std::uint16_t> EventDetector::audioCounts(std::size_t trial,
+                                                     const DetectionParams& params) const {
+  const Cache& c = *cache_;
+  if (trial >= c.audio.size()) throw Error("audioCounts: no such trial (prepare first?)");
+  const auto& at = c.audio[trial];
+  const auto bins = static_cast<std::size_t>(c.spectrogram.bins);
+  std::vector<std::uint16_t> out(at.frames);
+  for (std::size_t f = 0; f < at.frames; ++f)
+    out[f] = static_cast<std::uint16_t>(
+        countAtLeast(at.sorted.data() + f * bins, c.spectrogram.bins, params.audio.sigma));
+  return out;
+}
+
+std::vector<std::uint16_t> EventDetector::tactileCounts(std::size_t trial, std::size_t array,
+                                                       const DetectionParams& params) const {
+  const Cache& c = *cache_;
+  if (trial >= c.tactile.size() || array >= c.tactile[trial].size())
+    throw Error("tactileCounts: no such trial or array (prepare first?)");
+  const auto& tab = c.tactile[trial][array];
+  const int cells = session_.arrays[array].cellCount();
+  std::vector<std::uint16_t> out(tab.samples);
+  for (std::size_t s = 0; s < tab.samples; ++s)
+    out[s] = static_cast<std::uint16_t>(countAtLeast(
+        tab.sorted.data() + s * static_cast<std::size_t>(cells), cells, params.tactile.sigma));
+  return out;
+}
+
 DetectionResult EventDetector::detect(const DetectionParams& params,
                                       const std::function<bool(double)>& progress) {
   prepare(params, progress);
@@ -264,11 +291,7 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
     td.firstFrame = at.firstFrame;
     td.firstFrameTime = S.frames ? S.frameTime(std::min(at.firstFrame, S.frames - 1)) : 0;
     td.backgroundShort = at.shortBackground;
-    td.frameCounts.resize(at.frames);
     const std::size_t bins = static_cast<std::size_t>(S.bins);
-    for (std::size_t f = 0; f < at.frames; ++f)
-      td.frameCounts[f] = static_cast<std::uint16_t>(
-          countAtLeast(at.sorted.data() + f * bins, S.bins, params.audio.sigma));
     const float sigmaA = static_cast<float>(params.audio.sigma);
     const auto run = firstRun(at.frames, params.audio.n, [&](std::size_t f) {
       return at.sorted[f * bins + static_cast<std::size_t>(out.audioK - 1)] >= sigmaA;
@@ -290,10 +313,6 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
       const int k = effectiveK(params.tactile, cells);
       const float sigmaT = static_cast<float>(params.tactile.sigma);
       const std::size_t ucells = static_cast<std::size_t>(cells);
-      touch.counts.resize(tab.samples);
-      for (std::size_t s = 0; s < tab.samples; ++s)
-        touch.counts[s] = static_cast<std::uint16_t>(
-            countAtLeast(tab.sorted.data() + s * ucells, cells, params.tactile.sigma));
       if (tab.firstSample < session_.tactile.times.size())
         touch.firstSampleTime = session_.tactile.times[tab.firstSample];
       const auto trun = firstRun(tab.samples, params.tactile.n, [&](std::size_t s) {

@@ -54,16 +54,14 @@ struct ArrayTouch {
   std::vector<float> cellWeights;   // their largest deviation (sigmas) over the run
   Eigen::Vector3d centroidLocal = Eigen::Vector3d::Zero();  // weighted, array frame
   Eigen::Vector3d pointRobot = Eigen::Vector3d::Zero();     // mapped by the pose at `time`
-  std::vector<std::uint16_t> counts;  // per sample of the localization stage: deviating cells
-  double firstSampleTime = 0;
+  double firstSampleTime = 0;  // of the localization stage
 };
 
 struct TrialDetection {
   int trial = 0;
   bool actuated = false;
   double actuationTime = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::uint16_t> frameCounts;  // per frame of the actuation stage: deviating bands
-  double firstFrameTime = 0;
+  double firstFrameTime = 0;  // first frame of the actuation stage
   std::size_t firstFrame = 0;
   int k = 0;  // audio k used
   std::vector<ArrayTouch> touches;  // one per array of Session::arrays (untouched ones too)
@@ -103,6 +101,13 @@ class EventDetector {
   // Thresholds the precomputed tables (preparing first if needed) and builds the clouds.
   DetectionResult detect(const DetectionParams& params,
                          const std::function<bool(double)>& progress = {});
+
+  // Per sample of a trial's searched stage, how many channels deviate by at least sigma (what
+  // the GUI plots against the k line). Separate from detect(): they cost a binary search per
+  // sample, several times the detection itself. Need a prepare()d detector.
+  std::vector<std::uint16_t> audioCounts(std::size_t trial, const DetectionParams& params) const;
+  std::vector<std::uint16_t> tactileCounts(std::size_t trial, std::size_t array,
+                                           const DetectionParams& params) const;
 
   const Spectrogram& spectrogram() const;
   // Times spent in the last prepare(), for reports and benchmarks.

@@ -127,7 +127,8 @@ void computeRange(const std::vector<float>& samples, const Layout& L, FftBackend
   const int half = L.fftSize / 2;
   std::vector<float> in(static_cast<std::size_t>(kBatch) * L.fftSize, 0.0f);
   std::vector<float> power(static_cast<std::size_t>(kBatch) * (half + 1));
-  std::vector<double> acc(static_cast<std::size_t>(L.bins));
+  std::vector<float> acc(static_cast<std::size_t>(L.bins));
+  const float scale = static_cast<float>(1.0 / L.windowEnergy);
   for (std::size_t f0 = begin; f0 < end && !cancelled; f0 += kBatch) {
     const int count = static_cast<int>(std::min<std::size_t>(kBatch, end - f0));
     for (int r = 0; r < count; ++r) {
@@ -138,13 +139,15 @@ void computeRange(const std::vector<float>& samples, const Layout& L, FftBackend
     }
     fft->transform(in.data(), count, power.data());
     for (int r = 0; r < count; ++r) {
-      std::fill(acc.begin(), acc.end(), 0.0);
+      std::fill(acc.begin(), acc.end(), 0.0f);
       const float* p = power.data() + static_cast<std::size_t>(r) * (half + 1);
       for (int j = 0; j <= half; ++j) acc[static_cast<std::size_t>(L.bandOf[static_cast<std::size_t>(j)])] += p[j];
       float* out = db + (f0 + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.bins);
-      for (int b = 0; b < L.bins; ++b)
-        out[b] = static_cast<float>(
-            10.0 * std::log10(acc[static_cast<std::size_t>(b)] * L.bandInv[static_cast<std::size_t>(b)] / L.windowEnergy + 1e-12));
+      // float log10: the double version made the logarithms cost more than the FFTs.
+      for (int b = 0; b < L.bins; ++b) {
+        const auto i = static_cast<std::size_t>(b);
+        out[b] = 10.0f * std::log10(acc[i] * L.bandInv[i] * scale + 1e-12f);
+      }
     }
     done += static_cast<std::size_t>(count);
   }

@@ -55,7 +55,7 @@ TEST(AudioDetector, BurstIsAnEventExactlyFromNFrames) {
     }
     // The per-frame counts show exactly `frames` frames over the k line.
     int over = 0;
-    for (auto c : t.frameCounts) over += c >= r.audioK ? 1 : 0;
+    for (auto c : detector.audioCounts(0, exactParams())) over += c >= r.audioK ? 1 : 0;
     EXPECT_EQ(over, frames);
   }
 }
@@ -147,7 +147,10 @@ TEST(AudioDetector, SilenceAndConstantChannelsGiveNoEventAndNoNaN) {
   EventDetector detector(s);
   const DetectionResult r = detector.detect(exactParams());
   EXPECT_FALSE(r.trials[0].actuated);
-  for (auto c : r.trials[0].frameCounts) EXPECT_EQ(c, 0);
+  const auto counts = detector.audioCounts(0, exactParams());
+  EXPECT_FALSE(counts.empty());
+  for (auto c : counts) EXPECT_EQ(c, 0);
+  for (auto c : detector.tactileCounts(0, 0, exactParams())) EXPECT_EQ(c, 0);
   for (const auto& t : r.trials[0].touches) EXPECT_FALSE(t.touched);
   ASSERT_EQ(r.clouds.negative.size(), 1u);
   EXPECT_TRUE(r.clouds.negative[0].position.allFinite());
@@ -199,6 +202,10 @@ TEST(TactileDetector, KAndNBoundaries) {
     EXPECT_EQ(t.touched, c.touch) << c.cells << " cells, " << c.samples << " samples";
     if (c.touch) {
       EXPECT_NEAR(t.time, 1.50, 1e-9);
+      // Localization starts at sample 100; the pressed samples count exactly c.cells.
+      const auto counts = detector.tactileCounts(0, 0, exactParams());
+      EXPECT_EQ(counts[49], 0);
+      EXPECT_EQ(counts[50], c.cells);
       EXPECT_EQ(t.cells.size(), static_cast<std::size_t>(c.cells));
       ASSERT_EQ(r.clouds.tactile.size(), 1u);
       EXPECT_EQ(r.clouds.tactile[0].trial, 0);
