@@ -1,0 +1,2 @@
+actuate_add_gtest(test_cli_session SOURCES test_simulate_inspect.cpp
+  LIBS actuate_io nlohmann_json::nlohmann_json GTest::gmock NEEDS_CLI)
