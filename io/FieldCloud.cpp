@@ -25,6 +25,16 @@ std::uint8_t pclType(CloudField::Type t) {
   return pcl::PCLPointField::FLOAT32;
 }
 
+const char* plyType(CloudField::Type t) {
+  switch (t) {
+    case CloudField::Type::Float32: return "float";
+    case CloudField::Type::Float64: return "double";
+    case CloudField::Type::Int32: return "int";
+    case CloudField::Type::UInt8: return "uchar";
+  }
+  return "float";
+}
+
 std::size_t typeSize(CloudField::Type t) {
   switch (t) {
     case CloudField::Type::Float32: return 4;
@@ -83,6 +93,34 @@ void writeFieldCloud(const std::vector<Eigen::Vector3d>& points,
       store(row + at, f.type, f.values[i]);
       at += typeSize(f.type);
     }
+  }
+  if (points.empty()) {
+    // PCL refuses to write a cloud without points, but "no touch detected" is a valid result
+    // that other tools should read as an empty cloud: write the bare header.
+    std::string header;
+    if (ply) {
+      header = "ply\nformat binary_little_endian 1.0\nelement vertex 0\n";
+      for (const char* axis : {"x", "y", "z"}) header += std::string("property double ") + axis + "\n";
+      for (const auto& f : fields) header += std::string("property ") + plyType(f.type) + " " + f.name + "\n";
+      header += "end_header\n";
+    } else {
+      std::string names, sizes, types, counts;
+      for (const auto& f : blob.fields) {
+        names += " " + f.name;
+        sizes += " " + std::to_string(pcl::getFieldSize(f.datatype));
+        types += std::string(" ") + pcl::getFieldType(f.datatype);
+        counts += " 1";
+      }
+      header = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + names +
+               "\nSIZE" + sizes + "\nTYPE" + types + "\nCOUNT" + counts +
+               "\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n";
+    }
+    detail::writeFileAtomically(file, [&](const std::filesystem::path& tmp) {
+      detail::OutputFile out(tmp);
+      out.write(header);
+      out.close();
+    });
+    return;
   }
   detail::writeFileAtomically(file, [&](const std::filesystem::path& tmp) {
     int status = -1;
