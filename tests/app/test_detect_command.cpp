@@ -1,6 +1,7 @@
 // actuate-cli detect: events.csv and the T, A+, A- clouds, as other tools read them.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -56,11 +57,13 @@ std::string plyHeader(const fs::path& f) {
 class DetectCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::path(ACTUATE_TEST_WORK_DIR) / "cli_detect";
+    // Per process: CTest runs each test case in its own process, in parallel.
+    root_ = fs::path(ACTUATE_TEST_WORK_DIR) / ("cli_detect." + std::to_string(getpid()));
     fs::remove_all(root_);
     fs::create_directories(root_);
     ASSERT_EQ(cli("simulate --object drill --trials 20 --seed 2 --quiet --out " + (root_ / "s").string()), 0);
   }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
   static fs::path root_;
 };
 fs::path DetectCommand::root_;

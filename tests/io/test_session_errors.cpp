@@ -2,6 +2,7 @@
 // the reader refuses it with a message naming the file, the line or key, and the problem.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sndfile.h>
 
 #include "SessionTestUtil.h"
@@ -16,8 +17,11 @@ class SessionErrors : public ::testing::Test {
  protected:
   // One valid session written for all tests; each test breaks a copy of it (copies are cheaper
   // than writes, which sync every file to disk).
+  static void TearDownTestSuite() { fs::remove_all(pristine_); }
+
   static void SetUpTestSuite() {
-    pristine_ = fs::path(ACTUATE_TEST_WORK_DIR) / "SessionErrors.pristine";
+    // Per process: CTest runs each test case in its own process, in parallel.
+    pristine_ = fs::path(ACTUATE_TEST_WORK_DIR) / ("SessionErrors.pristine." + std::to_string(getpid()));
     fs::remove_all(pristine_);
     writeSession(makeSession(), pristine_);
   }

@@ -2,6 +2,7 @@
 // alone) loads; broken copies of it are refused with the right message.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 
@@ -14,10 +15,13 @@ using ::testing::HasSubstr;
 
 class ThirdPartySession : public ::testing::Test {
  protected:
+  static void TearDownTestSuite() { fs::remove_all(original_); }
+
   static void SetUpTestSuite() {
     available_ = std::system("python3 --version > /dev/null 2>&1") == 0;
     if (!available_) return;
-    original_ = fs::path(ACTUATE_TEST_WORK_DIR) / "ThirdPartySession.original";
+    // Per process: CTest runs each test case in its own process, in parallel.
+    original_ = fs::path(ACTUATE_TEST_WORK_DIR) / ("ThirdPartySession.original." + std::to_string(getpid()));
     fs::remove_all(original_);
     const std::string command =
         "python3 \"" ACTUATE_TEST_DATA_DIR "/write_session.py\" \"" + original_.string() + "\"";
