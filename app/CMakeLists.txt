@@ -3,10 +3,13 @@
 add_library(actuate_app_common STATIC DemoSession.cpp)
 target_link_libraries(actuate_app_common PUBLIC actuate_io PRIVATE actuate_warnings)
 
+# SHA-256 of the inputs in process reports comes from OpenSSL's libcrypto (libssl-dev).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_executable(actuate-cli cli_main.cpp CliCommands.cpp InspectCommand.cpp SimulateCommand.cpp
-  DetectCommand.cpp DetectionOptions.cpp)
+  DetectCommand.cpp DetectionOptions.cpp RegisterCommand.cpp ProcessCommand.cpp EvaluateCommand.cpp
+  RegistrationOptions.cpp Sha256.cpp)
 target_link_libraries(actuate-cli PRIVATE actuate_app_common actuate_warnings CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json OpenSSL::Crypto)
 install(TARGETS actuate-cli RUNTIME DESTINATION bin)
 
 if(ACTUATE_BUILD_GUI)

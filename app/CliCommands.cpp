@@ -7,13 +7,26 @@
 
 namespace actuate {
 
+namespace {
+std::vector<std::string>& storedCommandLine() {
+  static std::vector<std::string> args;
+  return args;
+}
+}  // namespace
+
+const std::vector<std::string>& commandLine() { return storedCommandLine(); }
+
 int runCli(int argc, char** argv) {
+  storedCommandLine().assign(argv, argv + argc);
   CLI::App app{"actuate-cli: the Actuate pipeline without a window"};
   app.set_version_flag("--version", std::string("actuate-cli ") + kVersion);
   app.require_subcommand(1);
   addInspectCommand(app);
   addSimulateCommand(app);
   addDetectCommand(app);
+  addRegisterCommand(app);
+  addProcessCommand(app);
+  addEvaluateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

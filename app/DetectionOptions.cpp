@@ -25,8 +25,8 @@ void DetectionOptions::add(CLI::App& cmd) {
   cmd.add_flag("--dense-tactile", dense_, "T gets one point per deviating cell");
 }
 
-DetectionParams DetectionOptions::resolve() const {
-  DetectionParams p = paramsFile_.empty() ? DetectionParams{} : readDetectionParams(paramsFile_);
+DetectionParams DetectionOptions::resolve(const DetectionParams& base) const {
+  DetectionParams p = paramsFile_.empty() ? base : readDetectionParams(paramsFile_, base);
   // Route the flags through the same JSON validation as a file, so the checks live in one place.
   nlohmann::json j = nlohmann::json::object();
   auto set = [&](const char* group, const char* key, auto value) { j[group][key] = value; };

@@ -13,8 +13,8 @@ namespace actuate {
 class DetectionOptions {
  public:
   void add(CLI::App& cmd);
-  // Defaults, then --params FILE, then the flags.
-  DetectionParams resolve() const;
+  // `base` (the defaults, or a project's parameters), then --params FILE, then the flags.
+  DetectionParams resolve(const DetectionParams& base = {}) const;
 
  private:
   std::string paramsFile_;

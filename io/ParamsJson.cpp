@@ -1,19 +1,19 @@
 #include "io/ParamsJson.h"
 
-#include <algorithm>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
+#include <cmath>
 
+#include "io/JsonDetail.h"
 #include "model/Error.h"
 
 namespace actuate {
 
-using nlohmann::json;
+using detail::checkKeys;
+using detail::Json;
+using detail::take;
 
 namespace {
 
-json channelToJson(const ChannelDetectorParams& p) {
+Json channelToJson(const ChannelDetectorParams& p) {
   return {{"sigma", p.sigma},
           {"k", p.k},
           {"n", p.n},
@@ -22,37 +22,7 @@ json channelToJson(const ChannelDetectorParams& p) {
           {"std_floor", p.stdFloor}};
 }
 
-// Reads obj[key] into out when present; a wrong type is an error naming "path.key".
-template <typename T>
-void take(const json& obj, const char* key, const std::string& path, const std::string& source,
-          T& out) {
-  auto it = obj.find(key);
-  if (it == obj.end()) return;
-  try {
-    if constexpr (std::is_same_v<T, bool>) {
-      if (!it->is_boolean()) throw std::runtime_error("expected true or false");
-    } else if constexpr (std::is_arithmetic_v<T>) {
-      if (!it->is_number()) throw std::runtime_error("expected a number");
-      if constexpr (std::is_integral_v<T>)
-        if (!it->is_number_integer()) throw std::runtime_error("expected an integer");
-    }
-    out = it->get<T>();
-  } catch (const std::exception& e) {
-    throw FileError(source, 0, path + key, e.what());
-  }
-}
-
-void checkKeys(const json& obj, std::initializer_list<const char*> known, const std::string& path,
-               const std::string& source) {
-  if (!obj.is_object()) throw FileError(source, 0, path.empty() ? "(top)" : path.substr(0, path.size() - 1), "expected an object");
-  for (auto it = obj.begin(); it != obj.end(); ++it) {
-    bool ok = false;
-    for (const char* k : known) ok = ok || it.key() == k;
-    if (!ok) throw FileError(source, 0, path + it.key(), "unknown parameter");
-  }
-}
-
-void channelFromJson(const json& obj, const std::string& path, const std::string& source,
+void channelFromJson(const Json& obj, const std::string& path, const std::string& source,
                      ChannelDetectorParams& p) {
   checkKeys(obj, {"sigma", "k", "n", "two_sided", "background_s", "std_floor"}, path, source);
   take(obj, "sigma", path, source, p.sigma);
@@ -62,45 +32,20 @@ void channelFromJson(const json& obj, const std::string& path, const std::string
   take(obj, "background_s", path, source, p.backgroundSeconds);
   take(obj, "std_floor", path, source, p.stdFloor);
   if (!(p.sigma > 0)) throw FileError(source, 0, path + "sigma", "must be positive");
-  if (p.k == 0 || p.k < -1) throw FileError(source, 0, path + "k", "must be positive (or -1 for a third)");
+  if (p.k == 0 || p.k < -1)
+    throw FileError(source, 0, path + "k", "must be positive (or -1 for a third)");
   if (p.n < 1) throw FileError(source, 0, path + "n", "must be at least 1");
-  if (!(p.backgroundSeconds > 0)) throw FileError(source, 0, path + "background_s", "must be positive");
+  if (!(p.backgroundSeconds > 0))
+    throw FileError(source, 0, path + "background_s", "must be positive");
   if (!(p.stdFloor > 0)) throw FileError(source, 0, path + "std_floor", "must be positive");
 }
 
-}  // namespace
-
-std::string detectionParamsToJson(const DetectionParams& p) {
-  json j;
-  j["spectrogram"] = {{"frame_s", p.spectrogram.frameSeconds},
-                      {"hop_s", p.spectrogram.hopSeconds},
-                      {"bins", p.spectrogram.bins},
-                      {"window", toString(p.spectrogram.window)}};
-  j["audio"] = channelToJson(p.audio);
-  j["tactile"] = channelToJson(p.tactile);
-  j["dense_tactile_cloud"] = p.densePerCell;
-  return j.dump(2);
-}
-
-void detectionParamsFromJson(const std::string& text, const std::string& source,
-                             DetectionParams& p) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // nlohmann reports a byte offset; turn it into a line number.
-    const std::size_t upto = std::min<std::size_t>(e.byte, text.size());
-    const long line = 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(upto), '\n'));
-    throw FileError(source, line, "", std::string("invalid JSON: ") + e.what());
-  }
-  std::string path;
-  if (j.is_object() && j.contains("detection")) {
-    j = j["detection"];
-    path = "detection.";
-  }
+// The detection object itself (path: its key prefix, "" or "detection.").
+void detectionFromJson(const Json& j, const std::string& path, const std::string& source,
+                       DetectionParams& p) {
   checkKeys(j, {"spectrogram", "audio", "tactile", "dense_tactile_cloud"}, path, source);
   if (j.contains("spectrogram")) {
-    const json& s = j["spectrogram"];
+    const Json& s = j["spectrogram"];
     const std::string sp = path + "spectrogram.";
     checkKeys(s, {"frame_s", "hop_s", "bins", "window"}, sp, source);
     take(s, "frame_s", sp, source, p.spectrogram.frameSeconds);
@@ -113,8 +58,10 @@ void detectionParamsFromJson(const std::string& text, const std::string& source,
     } catch (const Error& e) {
       throw FileError(source, 0, sp + "window", e.what());
     }
-    if (!(p.spectrogram.frameSeconds > 0)) throw FileError(source, 0, sp + "frame_s", "must be positive");
-    if (!(p.spectrogram.hopSeconds > 0)) throw FileError(source, 0, sp + "hop_s", "must be positive");
+    if (!(p.spectrogram.frameSeconds > 0))
+      throw FileError(source, 0, sp + "frame_s", "must be positive");
+    if (!(p.spectrogram.hopSeconds > 0))
+      throw FileError(source, 0, sp + "hop_s", "must be positive");
     if (p.spectrogram.bins < 1 || p.spectrogram.bins > 65536)
       throw FileError(source, 0, sp + "bins", "must be 1 to 65536");
   }
@@ -123,14 +70,236 @@ void detectionParamsFromJson(const std::string& text, const std::string& source,
   take(j, "dense_tactile_cloud", path, source, p.densePerCell);
 }
 
+void registrationFromJson(const Json& j, const std::string& path, const std::string& source,
+                          RegistrationParams& p) {
+  checkKeys(j,
+            {"method",
+             "normal_radius",
+             "feature_radius",
+             "model_voxel",
+             "min_sample_distance",
+             "sac_max_correspondence",
+             "sac_iterations",
+             "sac_samples",
+             "correspondence_randomness",
+             "sac_candidates",
+             "sac_prerejection",
+             "max_tilt_deg",
+             "icp_schedule",
+             "icp_max_correspondence",
+             "icp_iterations",
+             "icp_point_to_plane",
+             "icp_transformation_epsilon",
+             "icp_fitness_epsilon",
+             "seed_spread_deg",
+             "max_correction_translation",
+             "max_correction_rotation_deg",
+             "inlier_distance",
+             "seed"},
+            path, source);
+  std::string method = toString(p.method);
+  take(j, "method", path, source, method);
+  try {
+    p.method = methodFromString(method);
+  } catch (const Error& e) {
+    throw FileError(source, 0, path + "method", e.what());
+  }
+  take(j, "normal_radius", path, source, p.normalRadius);
+  take(j, "feature_radius", path, source, p.featureRadius);
+  take(j, "model_voxel", path, source, p.modelVoxel);
+  take(j, "min_sample_distance", path, source, p.minSampleDistance);
+  take(j, "sac_max_correspondence", path, source, p.sacMaxCorrespondence);
+  take(j, "sac_iterations", path, source, p.sacIterations);
+  take(j, "sac_samples", path, source, p.sacSamples);
+  take(j, "correspondence_randomness", path, source, p.correspondenceRandomness);
+  take(j, "sac_candidates", path, source, p.sacCandidates);
+  take(j, "sac_prerejection", path, source, p.sacPrerejection);
+  take(j, "max_tilt_deg", path, source, p.maxTiltDeg);
+  if (const auto it = j.find("icp_schedule"); it != j.end()) {
+    if (!it->is_array())
+      throw FileError(source, 0, path + "icp_schedule", "expected an array of distances (m)");
+    std::vector<double> schedule;
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const std::string at = path + "icp_schedule[" + std::to_string(i) + "]";
+      if (!(*it)[i].is_number()) throw FileError(source, 0, at, "expected a number");
+      schedule.push_back((*it)[i].get<double>());
+      if (!(schedule.back() > 0)) throw FileError(source, 0, at, "must be positive");
+    }
+    p.icpSchedule = schedule;
+  }
+  take(j, "icp_max_correspondence", path, source, p.icpMaxCorrespondence);
+  take(j, "icp_iterations", path, source, p.icpIterations);
+  take(j, "icp_point_to_plane", path, source, p.icpPointToPlane);
+  take(j, "icp_transformation_epsilon", path, source, p.icpTransformationEpsilon);
+  take(j, "icp_fitness_epsilon", path, source, p.icpFitnessEpsilon);
+  take(j, "seed_spread_deg", path, source, p.seedSpreadDeg);
+  take(j, "max_correction_translation", path, source, p.maxCorrectionTranslation);
+  take(j, "max_correction_rotation_deg", path, source, p.maxCorrectionRotationDeg);
+  take(j, "inlier_distance", path, source, p.inlierDistance);
+  take(j, "seed", path, source, p.seed);
+  auto positive = [&](double v, const char* key) {
+    if (!(v > 0)) throw FileError(source, 0, path + key, "must be positive");
+  };
+  auto nonNegative = [&](double v, const char* key) {
+    if (!(v >= 0)) throw FileError(source, 0, path + key, "must not be negative");
+  };
+  // The feature radius must exceed the normal radius only for SAC-IA, which checks it itself:
+  // an ICP-only run may leave the feature radii as they are.
+  positive(p.normalRadius, "normal_radius");
+  positive(p.featureRadius, "feature_radius");
+  nonNegative(p.modelVoxel, "model_voxel");
+  nonNegative(p.minSampleDistance, "min_sample_distance");
+  positive(p.sacMaxCorrespondence, "sac_max_correspondence");
+  if (p.sacIterations < 1)
+    throw FileError(source, 0, path + "sac_iterations", "must be at least 1");
+  if (p.sacSamples < 3) throw FileError(source, 0, path + "sac_samples", "must be at least 3");
+  if (p.correspondenceRandomness < 1)
+    throw FileError(source, 0, path + "correspondence_randomness", "must be at least 1");
+  if (p.sacCandidates < 1)
+    throw FileError(source, 0, path + "sac_candidates", "must be at least 1");
+  positive(p.icpMaxCorrespondence, "icp_max_correspondence");
+  if (p.icpIterations < 1)
+    throw FileError(source, 0, path + "icp_iterations", "must be at least 1");
+  nonNegative(p.icpTransformationEpsilon, "icp_transformation_epsilon");
+  nonNegative(p.icpFitnessEpsilon, "icp_fitness_epsilon");
+  // <= 0 means "off" or "no limit" (RegistrationParams) for max_tilt_deg, seed_spread_deg and
+  // the two correction limits, so only their type is checked.
+  positive(p.inlierDistance, "inlier_distance");
+}
+
+void densityFromJson(const Json& j, const std::string& path, const std::string& source,
+                     DensityParams& p) {
+  checkKeys(j, {"radius", "min_evidence", "peak_min_evidence", "threads"}, path, source);
+  take(j, "radius", path, source, p.radius);
+  take(j, "min_evidence", path, source, p.minEvidence);
+  take(j, "peak_min_evidence", path, source, p.peakMinEvidence);
+  take(j, "threads", path, source, p.threads);
+  if (!(p.radius > 0)) throw FileError(source, 0, path + "radius", "must be positive");
+  if (p.minEvidence < 1) throw FileError(source, 0, path + "min_evidence", "must be at least 1");
+  if (p.peakMinEvidence < 1)
+    throw FileError(source, 0, path + "peak_min_evidence", "must be at least 1");
+  if (p.threads < 0) throw FileError(source, 0, path + "threads", "must not be negative (0: all)");
+}
+
+bool isGrouped(const Json& j) {
+  return j.is_object() &&
+         (j.contains("detection") || j.contains("registration") || j.contains("density"));
+}
+
+}  // namespace
+
+namespace detail {
+
+Json detectionParamsToJsonValue(const DetectionParams& p) {
+  Json j;
+  j["spectrogram"] = {{"frame_s", p.spectrogram.frameSeconds},
+                      {"hop_s", p.spectrogram.hopSeconds},
+                      {"bins", p.spectrogram.bins},
+                      {"window", toString(p.spectrogram.window)}};
+  j["audio"] = channelToJson(p.audio);
+  j["tactile"] = channelToJson(p.tactile);
+  j["dense_tactile_cloud"] = p.densePerCell;
+  return j;
+}
+
+Json registrationParamsToJsonValue(const RegistrationParams& p) {
+  return {{"method", toString(p.method)},
+          {"normal_radius", p.normalRadius},
+          {"feature_radius", p.featureRadius},
+          {"model_voxel", p.modelVoxel},
+          {"min_sample_distance", p.minSampleDistance},
+          {"sac_max_correspondence", p.sacMaxCorrespondence},
+          {"sac_iterations", p.sacIterations},
+          {"sac_samples", p.sacSamples},
+          {"correspondence_randomness", p.correspondenceRandomness},
+          {"sac_candidates", p.sacCandidates},
+          {"sac_prerejection", p.sacPrerejection},
+          {"max_tilt_deg", p.maxTiltDeg},
+          {"icp_schedule", p.icpSchedule},
+          {"icp_max_correspondence", p.icpMaxCorrespondence},
+          {"icp_iterations", p.icpIterations},
+          {"icp_point_to_plane", p.icpPointToPlane},
+          {"icp_transformation_epsilon", p.icpTransformationEpsilon},
+          {"icp_fitness_epsilon", p.icpFitnessEpsilon},
+          {"seed_spread_deg", p.seedSpreadDeg},
+          {"max_correction_translation", p.maxCorrectionTranslation},
+          {"max_correction_rotation_deg", p.maxCorrectionRotationDeg},
+          {"inlier_distance", p.inlierDistance},
+          {"seed", p.seed}};
+}
+
+Json densityParamsToJsonValue(const DensityParams& p) {
+  return {{"radius", p.radius},
+          {"min_evidence", p.minEvidence},
+          {"peak_min_evidence", p.peakMinEvidence},
+          {"threads", p.threads}};
+}
+
+Json pipelineParamsToJsonValue(const PipelineParams& p) {
+  return {{"detection", detectionParamsToJsonValue(p.detection)},
+          {"registration", registrationParamsToJsonValue(p.registration)},
+          {"density", densityParamsToJsonValue(p.density)}};
+}
+
+void pipelineParamsFromJson(const Json& j, const std::string& prefix, const std::string& source,
+                            PipelineParams& p) {
+  if (!isGrouped(j)) {
+    detectionFromJson(j, prefix, source, p.detection);
+    return;
+  }
+  checkKeys(j, {"detection", "registration", "density"}, prefix, source);
+  if (j.contains("detection"))
+    detectionFromJson(j["detection"], prefix + "detection.", source, p.detection);
+  if (j.contains("registration"))
+    registrationFromJson(j["registration"], prefix + "registration.", source, p.registration);
+  if (j.contains("density")) densityFromJson(j["density"], prefix + "density.", source, p.density);
+}
+
+}  // namespace detail
+
+std::string detectionParamsToJson(const DetectionParams& p) {
+  return detail::detectionParamsToJsonValue(p).dump(2);
+}
+
+std::string registrationParamsToJson(const RegistrationParams& p) {
+  return detail::registrationParamsToJsonValue(p).dump(2);
+}
+
+std::string densityParamsToJson(const DensityParams& p) {
+  return detail::densityParamsToJsonValue(p).dump(2);
+}
+
+std::string pipelineParamsToJson(const PipelineParams& p) {
+  return detail::pipelineParamsToJsonValue(p).dump(2);
+}
+
+void detectionParamsFromJson(const std::string& text, const std::string& source,
+                             DetectionParams& params) {
+  // Through the whole-file reader, so that the other groups are checked too: a typo in
+  // "registraton" is an error even for a command that only detects.
+  PipelineParams all;
+  all.detection = params;
+  detail::pipelineParamsFromJson(detail::parseJson(text, source), "", source, all);
+  params = all.detection;
+}
+
+void pipelineParamsFromJson(const std::string& text, const std::string& source,
+                            PipelineParams& params) {
+  detail::pipelineParamsFromJson(detail::parseJson(text, source), "", source, params);
+}
+
 DetectionParams readDetectionParams(const std::filesystem::path& file,
                                     const DetectionParams& defaults) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw FileError(file.string(), 0, "", "cannot open the parameters file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  DetectionParams p = defaults;
-  detectionParamsFromJson(ss.str(), file.string(), p);
+  PipelineParams all;
+  all.detection = defaults;
+  detail::pipelineParamsFromJson(detail::readJsonFile(file, file.string()), "", file.string(), all);
+  return all.detection;
+}
+
+PipelineParams readPipelineParams(const std::filesystem::path& file,
+                                  const PipelineParams& defaults) {
+  PipelineParams p = defaults;
+  detail::pipelineParamsFromJson(detail::readJsonFile(file, file.string()), "", file.string(), p);
   return p;
 }
 

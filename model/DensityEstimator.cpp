@@ -16,6 +16,54 @@ namespace {
 void checkParams(const DensityParams& p) {
   if (!(p.radius > 0) || !std::isfinite(p.radius)) throw Error("density radius d must be positive");
   if (p.minEvidence < 1) throw Error("minimum evidence must be at least 1");
+  if (p.peakMinEvidence < 1) throw Error("the peak's minimum evidence must be at least 1");
+}
+
+// DensityPeak (see its comment). The nearest model point of each A+ point is found by brute
+// force: there are a few dozen A+ points, and one pass over the model serves them all.
+void findPeak(DensityResult& r, const std::vector<Eigen::Vector3d>& model,
+              const std::vector<Eigen::Vector3d>& positives, const DensityParams& params) {
+  r.peak = DensityPeak{};
+  if (model.empty() || positives.empty()) return;
+  std::vector<double> nearest(positives.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> at(positives.size(), 0);
+  for (std::size_t i = 0; i < model.size(); ++i)
+    for (std::size_t k = 0; k < positives.size(); ++k) {
+      const double d2 = (model[i] - positives[k]).squaredNorm();
+      if (d2 < nearest[k]) {
+        nearest[k] = d2;
+        at[k] = i;
+      }
+    }
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double weight = 0;
+  for (std::size_t k = 0; k < positives.size(); ++k) {
+    const std::size_t i = at[k];
+    const std::uint32_t evidence = r.nPlus[i] + r.nMinus[i];
+    if (nearest[k] > params.radius * params.radius || std::isnan(r.F[i]) ||
+        evidence < static_cast<std::uint32_t>(params.peakMinEvidence))
+      continue;
+    ++r.peak.votes;
+    centre += r.F[i] * model[i];
+    weight += r.F[i];
+    if (r.peak.highest < 0) {
+      r.peak.highest = static_cast<std::ptrdiff_t>(i);
+    } else {
+      const auto h = static_cast<std::size_t>(r.peak.highest);
+      if (r.F[i] > r.F[h] || (r.F[i] == r.F[h] && evidence > r.nPlus[h] + r.nMinus[h]))
+        r.peak.highest = static_cast<std::ptrdiff_t>(i);
+    }
+  }
+  if (!(weight > 0)) return;
+  centre /= weight;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const double d2 = (model[i] - centre).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      r.peak.index = static_cast<std::ptrdiff_t>(i);
+    }
+  }
 }
 
 void finish(DensityResult& r, int minEvidence) {
@@ -107,6 +155,7 @@ DensityResult estimateDensity(const std::vector<Eigen::Vector3d>& model,
   work(0, std::min(model.size(), per));
   for (auto& th : pool) th.join();
   finish(r, params.minEvidence);
+  findPeak(r, model, positives, params);
   return r;
 }
 
@@ -125,6 +174,7 @@ DensityResult estimateDensityBruteForce(const std::vector<Eigen::Vector3d>& mode
     for (const auto& e : negatives) r.nMinus[i] += (e - model[i]).squaredNorm() <= r2 ? 1 : 0;
   }
   finish(r, params.minEvidence);
+  findPeak(r, model, positives, params);
   return r;
 }
 

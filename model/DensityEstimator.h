@@ -3,6 +3,7 @@
 // points within d of p, and F(p) = n+ / (n+ + n-). Points with fewer than minEvidence such
 // points keep F undefined (NaN): "no evidence" is not "never actuates".
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -11,13 +12,32 @@ namespace actuate {
 struct DensityParams {
   double radius = 0.06;  // d, m
   int minEvidence = 1;   // n+ + n- below this leaves F undefined
+  // The peak (DensityPeak) counts only A+ points whose model point has at least this much
+  // evidence: an isolated A+ (a spurious detection) would have F = 1 on its own.
+  int peakMinEvidence = 10;
   int threads = 0;       // 0: all hardware threads
+};
+
+// Where the functional part most likely is, from F and the A+ points.
+//
+// F's own maximum is a poor estimate of it. The robot explores around the part, so A- points
+// surround the A+ points; at the rim of the explored region a model point's ball still holds
+// all of the A+ but only the near half of the A-, and F rises towards the rim: an edge effect
+// of the window, not a feature of the tool. On simulated drill sessions (d = 6 cm) the maximum
+// lies 2-6 cm from the trigger even where 90 % of all events are required within d. So the peak is sought where the tool did actuate: each A+
+// point within d of the model votes for its nearest model point, weighted by F there; the peak
+// is the model point nearest the weighted centre of the votes.
+struct DensityPeak {
+  std::ptrdiff_t index = -1;    // model point nearest the F-weighted centre; -1: no votes
+  std::ptrdiff_t highest = -1;  // the voted model point of highest F (ties: more evidence)
+  std::size_t votes = 0;        // A+ points that counted
 };
 
 struct DensityResult {
   std::vector<float> F;           // NaN where there is no (or too little) evidence
   std::vector<std::uint32_t> nPlus, nMinus;
   std::size_t withEvidence = 0;   // points whose F is defined
+  DensityPeak peak;
 };
 
 // Uniform grid of cell size d over the event points; each model point checks its 27 cells.

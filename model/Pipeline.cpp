@@ -60,7 +60,8 @@ Eigen::Matrix4d Pipeline::modelFromRobot() const {
 const DensityResult& Pipeline::density(const DensityParams& params) {
   if (!detection_) throw Error("detect events before estimating the density");
   const bool same = densityParams_ && densityParams_->radius == params.radius &&
-                    densityParams_->minEvidence == params.minEvidence;
+                    densityParams_->minEvidence == params.minEvidence &&
+                    densityParams_->peakMinEvidence == params.peakMinEvidence;
   if (density_ && same && !densityStale_) return *density_;
   const Eigen::Matrix4d T = modelFromRobot();
   density_ = estimateDensity(model_.points, transformPoints(detection_->clouds.positive, T),

@@ -7,17 +7,22 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
-#include <pcl/registration/ia_ransac.h>
 #include <pcl/registration/icp.h>
+#include <pcl/registration/transformation_estimation.h>
+#include <pcl/registration/transformation_estimation_svd.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <mutex>
+#include <limits>
+#include <numeric>
 #include <optional>
 
 #include "Error.h"
+#include "Random.h"
 
 namespace actuate {
 
@@ -25,20 +30,24 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointNormal>;
 using Features = pcl::PointCloud<pcl::FPFHSignature33>;
+using SearchTree = pcl::search::KdTree<pcl::PointNormal>;
+
+pcl::PointNormal toPoint(const Eigen::Vector3d& q, const Eigen::Vector3d& n = Eigen::Vector3d::Zero()) {
+  pcl::PointNormal p;
+  p.x = static_cast<float>(q.x());
+  p.y = static_cast<float>(q.y());
+  p.z = static_cast<float>(q.z());
+  p.normal_x = static_cast<float>(n.x());
+  p.normal_y = static_cast<float>(n.y());
+  p.normal_z = static_cast<float>(n.z());
+  return p;
+}
 
 Cloud::Ptr toPcl(const PointCloud& c) {
   Cloud::Ptr out(new Cloud);
   out->resize(c.size());
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    auto& p = (*out)[i];
-    p.x = static_cast<float>(c.points[i].x());
-    p.y = static_cast<float>(c.points[i].y());
-    p.z = static_cast<float>(c.points[i].z());
-    const Eigen::Vector3d n = c.hasNormals() ? c.normals[i] : Eigen::Vector3d::Zero();
-    p.normal_x = static_cast<float>(n.x());
-    p.normal_y = static_cast<float>(n.y());
-    p.normal_z = static_cast<float>(n.z());
-  }
+  for (std::size_t i = 0; i < c.size(); ++i)
+    (*out)[i] = toPoint(c.points[i], c.hasNormals() ? c.normals[i] : Eigen::Vector3d::Zero());
   return out;
 }
 
@@ -51,22 +60,34 @@ void checkCloud(const PointCloud& c, const char* what) {
       throw Error(std::string(what) + " point " + std::to_string(i) + " is not finite");
 }
 
-void estimateNormals(Cloud::Ptr cloud, double radius) {
+Eigen::Vector3f centroidOf(const Cloud& cloud) {
+  Eigen::Vector3f c = Eigen::Vector3f::Zero();
+  for (const auto& p : cloud) c += p.getVector3fMap();
+  return cloud.empty() ? c : Eigen::Vector3f(c / static_cast<float>(cloud.size()));
+}
+
+// Normals from the neighbours within `radius`. FPFH depends on their sign, so source and target
+// must follow one rule: `outward` (the target's face normals, averaged by the voxel grid) gives
+// each normal its sign where known; otherwise it points away from the cloud's centroid, which
+// is outward for a patch wrapped around part of a tool (PCL's default, towards the frame's
+// origin, differs between the robot frame and the model frame).
+void estimateNormals(Cloud::Ptr cloud, double radius, const Cloud* outward = nullptr) {
   pcl::NormalEstimation<pcl::PointNormal, pcl::PointNormal> ne;
   ne.setInputCloud(cloud);
-  pcl::search::KdTree<pcl::PointNormal>::Ptr tree(new pcl::search::KdTree<pcl::PointNormal>);
-  ne.setSearchMethod(tree);
+  ne.setSearchMethod(SearchTree::Ptr(new SearchTree));
   ne.setRadiusSearch(radius);
   Cloud normals;
   ne.compute(normals);
+  const Eigen::Vector3f centre = centroidOf(*cloud);
   for (std::size_t i = 0; i < cloud->size(); ++i) {
     auto& p = (*cloud)[i];
-    const auto& n = normals[i];
-    const bool ok = std::isfinite(n.normal_x) && std::isfinite(n.normal_y) && std::isfinite(n.normal_z);
+    Eigen::Vector3f n = normals[i].getNormalVector3fMap();
     // Too few neighbours for a plane: a zero normal keeps FPFH finite; the point still matches.
-    p.normal_x = ok ? n.normal_x : 0.f;
-    p.normal_y = ok ? n.normal_y : 0.f;
-    p.normal_z = ok ? n.normal_z : 0.f;
+    if (!n.allFinite()) n.setZero();
+    const Eigen::Vector3f away =
+        outward ? Eigen::Vector3f((*outward)[i].getNormalVector3fMap()) : Eigen::Vector3f(p.getVector3fMap() - centre);
+    if (n.dot(away) < 0) n = -n;
+    p.getNormalVector3fMap() = n;
   }
 }
 
@@ -74,8 +95,7 @@ Features::Ptr computeFpfh(Cloud::Ptr cloud, double radius) {
   pcl::FPFHEstimation<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33> fe;
   fe.setInputCloud(cloud);
   fe.setInputNormals(cloud);
-  pcl::search::KdTree<pcl::PointNormal>::Ptr tree(new pcl::search::KdTree<pcl::PointNormal>);
-  fe.setSearchMethod(tree);
+  fe.setSearchMethod(SearchTree::Ptr(new SearchTree));
   fe.setRadiusSearch(radius);
   Features::Ptr out(new Features);
   fe.compute(*out);
@@ -85,7 +105,15 @@ Features::Ptr computeFpfh(Cloud::Ptr cloud, double radius) {
   return out;
 }
 
-Eigen::Matrix4d toDouble(const Eigen::Matrix4f& m) { return m.cast<double>(); }
+Eigen::Vector3d transformed(const Eigen::Matrix4d& t, const Eigen::Vector3d& p) {
+  return t.topLeftCorner<3, 3>() * p + t.topRightCorner<3, 1>();
+}
+
+// How far the model's z axis is tilted from the robot's by a robot -> model transform.
+double tiltDeg(const Eigen::Matrix4d& t) {
+  const double c = std::clamp(t(2, 2), -1.0, 1.0);  // (R e_z).z, the cosine of the tilt
+  return std::acos(c) * 180.0 / M_PI;
+}
 
 // PCL's ICP with the iteration count (a protected member) made readable.
 class CountingIcp : public pcl::IterativeClosestPoint<pcl::PointNormal, pcl::PointNormal> {
@@ -93,12 +121,88 @@ class CountingIcp : public pcl::IterativeClosestPoint<pcl::PointNormal, pcl::Poi
   int iterations() const { return nr_iterations_; }
 };
 
-std::mutex& randMutex() {
-  // SAC-IA draws with std::rand(); seeding it makes runs reproducible, and the lock keeps two
-  // registrations in one process from interleaving their draws.
-  static std::mutex m;
-  return m;
+// A linearised point-to-plane step, as PCL's TransformationEstimationPointToPlaneLLS takes it,
+// except that motions C does not constrain are left alone: PCL inverts A^T A, which is singular
+// for a cylinder (its roll about the axis) or a plane (its slides), and then returns NaN. Here
+// A^T A is inverted on its eigenvalues above a relative floor only.
+class PointToPlaneStep
+    : public pcl::registration::TransformationEstimation<pcl::PointNormal, pcl::PointNormal, float> {
+ public:
+  void estimateRigidTransformation(const Cloud& src, const Cloud& tgt, Matrix4& t) const override {
+    pcl::Indices all(src.size());
+    std::iota(all.begin(), all.end(), 0);
+    solve(src, all, tgt, all, t);
+  }
+  // As in PCL: the target's points follow the source's indices in order.
+  void estimateRigidTransformation(const Cloud& src, const pcl::Indices& is, const Cloud& tgt,
+                                   Matrix4& t) const override {
+    pcl::Indices in(is.size());
+    std::iota(in.begin(), in.end(), 0);
+    solve(src, is, tgt, in, t);
+  }
+  void estimateRigidTransformation(const Cloud& src, const pcl::Indices& is, const Cloud& tgt,
+                                   const pcl::Indices& it, Matrix4& t) const override {
+    solve(src, is, tgt, it, t);
+  }
+  void estimateRigidTransformation(const Cloud& src, const Cloud& tgt, const pcl::Correspondences& c,
+                                   Matrix4& t) const override {
+    pcl::Indices is, it;
+    for (const auto& m : c) {
+      is.push_back(m.index_query);
+      it.push_back(m.index_match);
+    }
+    solve(src, is, tgt, it, t);
+  }
+
+ private:
+  static void solve(const Cloud& src, const pcl::Indices& is, const Cloud& tgt, const pcl::Indices& it,
+                    Matrix4& t) {
+    using Vector6d = Eigen::Matrix<double, 6, 1>;
+    using Matrix6d = Eigen::Matrix<double, 6, 6>;
+    Matrix6d ata = Matrix6d::Zero();
+    Vector6d atb = Vector6d::Zero();
+    for (std::size_t k = 0; k < std::min(is.size(), it.size()); ++k) {
+      const auto& ps = src[static_cast<std::size_t>(is[k])];
+      const auto& pt = tgt[static_cast<std::size_t>(it[k])];
+      const Eigen::Vector3d s = ps.getVector3fMap().cast<double>();
+      const Eigen::Vector3d d = pt.getVector3fMap().cast<double>();
+      const Eigen::Vector3d n = pt.getNormalVector3fMap().cast<double>();
+      if (!n.allFinite() || n.squaredNorm() < 1e-12) continue;
+      Vector6d a;
+      a << s.cross(n), n;
+      ata += a * a.transpose();
+      atb += a * n.dot(d - s);
+    }
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(ata);
+    const double floor = 1e-9 * eigen.eigenvalues().maxCoeff();
+    Vector6d x = Vector6d::Zero();
+    for (int i = 0; i < 6; ++i)
+      if (eigen.eigenvalues()(i) > floor)
+        x += eigen.eigenvectors().col(i) * (eigen.eigenvectors().col(i).dot(atb) / eigen.eigenvalues()(i));
+    const Eigen::Vector3d w = x.head<3>();
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    if (w.norm() > 0) m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    m.topRightCorner<3, 1>() = x.tail<3>();
+    t = m.cast<float>();
+  }
+};
+
+// Whether `t` corrects `seed` by no more than the limits allow.
+bool withinLimits(const Eigen::Matrix4d& t, const Eigen::Matrix4d& seed, const RegistrationParams& p) {
+  return !(p.maxCorrectionTranslation > 0 && translationError(t, seed) > p.maxCorrectionTranslation) &&
+         !(p.maxCorrectionRotationDeg > 0 && rotationErrorDeg(t, seed) > p.maxCorrectionRotationDeg);
 }
+
+struct Hypothesis {
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();
+  double error = 0;
+};
+
+struct Refined {
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();
+  int iterations = 0;
+  bool converged = false;
+};
 
 }  // namespace
 
@@ -115,12 +219,27 @@ RegistrationParams::Method methodFromString(const std::string& s) {
 struct Registration::Internals {
   PointCloud target;
   Cloud::Ptr targetFull;  // every point, face normals (or estimated)
-  pcl::KdTreeFLANN<pcl::PointNormal>::Ptr targetTree;
+  pcl::KdTreeFLANN<pcl::PointNormal>::Ptr targetTree;  // nearest-point queries for errors
+  SearchTree::Ptr icpTree;                             // the same points, for ICP
+  bool targetNormals = false;
   // Feature cache, valid for one (normal radius, feature radius, voxel).
   std::optional<std::array<double, 3>> featureKey;
   Cloud::Ptr targetThin;
   Features::Ptr targetFeatures;
+  pcl::KdTreeFLANN<pcl::FPFHSignature33>::Ptr featureTree;
   int featureComputations = 0;
+
+  void prepareFeatures(const RegistrationParams& params);
+  // SAC-IA's error of `t`: sum over C of min(d^2 / threshold^2, 1), d the distance to the
+  // nearest target point. Stops early (returning a value >= bound) once it reaches `bound`.
+  double error(const std::vector<Eigen::Vector3d>& source, const std::vector<std::size_t>& order,
+               const Eigen::Matrix4d& t, double threshold, double bound) const;
+  std::vector<Hypothesis> sampleConsensus(const PointCloud& source, Cloud::Ptr src,
+                                          const RegistrationParams& params,
+                                          RegistrationResult& result,
+                                          const std::function<void(double)>& report) const;
+  // ICP from `start` through the stages of the schedule.
+  Refined refine(Cloud::Ptr src, const Eigen::Matrix4d& start, const RegistrationParams& params) const;
 };
 
 Registration::Registration() : d_(std::make_unique<Internals>()) {}
@@ -132,9 +251,202 @@ void Registration::setTarget(const PointCloud& target) {
   checkCloud(target, "the target cloud");
   d_->target = target;
   d_->targetFull = toPcl(target);
+  d_->targetNormals = target.hasNormals();
   d_->featureKey.reset();
   d_->targetTree.reset(new pcl::KdTreeFLANN<pcl::PointNormal>);
   d_->targetTree->setInputCloud(d_->targetFull);
+  d_->icpTree.reset(new SearchTree);
+  d_->icpTree->setInputCloud(d_->targetFull);
+}
+
+void Registration::Internals::prepareFeatures(const RegistrationParams& params) {
+  const std::array<double, 3> key{params.normalRadius, params.featureRadius, params.modelVoxel};
+  if (featureKey && *featureKey == key) return;
+  Cloud::Ptr thin(new Cloud);
+  if (params.modelVoxel > 0) {
+    pcl::VoxelGrid<pcl::PointNormal> grid;
+    grid.setInputCloud(targetFull);
+    const float v = static_cast<float>(params.modelVoxel);
+    grid.setLeafSize(v, v, v);
+    grid.filter(*thin);
+  } else {
+    *thin = *targetFull;
+  }
+  // Averaged face normals lose length in the voxel grid and blur across edges; re-estimate them
+  // on the thin cloud at the radius C's normals use, keeping the faces' sign.
+  if (!target.hasNormals() || params.modelVoxel > 0) {
+    const Cloud faces = *thin;
+    estimateNormals(thin, params.normalRadius, target.hasNormals() ? &faces : nullptr);
+  }
+  targetThin = thin;
+  targetFeatures = computeFpfh(thin, params.featureRadius);
+  featureTree.reset(new pcl::KdTreeFLANN<pcl::FPFHSignature33>);
+  featureTree->setInputCloud(targetFeatures);
+  featureKey = key;
+  ++featureComputations;
+}
+
+double Registration::Internals::error(const std::vector<Eigen::Vector3d>& source,
+                                      const std::vector<std::size_t>& order,
+                                      const Eigen::Matrix4d& t, double threshold,
+                                      double bound) const {
+  const double inv = 1.0 / (threshold * threshold);
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  double sum = 0;
+  for (std::size_t i : order) {
+    if (targetTree->nearestKSearch(toPoint(transformed(t, source[i])), 1, idx, d2) < 1) {
+      sum += 1.0;
+    } else {
+      sum += std::min(1.0, d2[0] * inv);
+    }
+    if (sum >= bound) break;
+  }
+  return sum;
+}
+
+// SAC-IA (Rusu et al. 2009) as PCL's SampleConsensusInitialAlignment does it: draw sacSamples
+// C points at least minSampleDistance apart, match each to one of its correspondenceRandomness
+// nearest model features at random, fit the rigid motion, keep it if its error is lower. Four
+// differences, none to the algorithm's hypotheses: each C point's nearest model features are
+// looked up once, not once per draw; scoring a hypothesis stops once it cannot be kept (errors
+// only grow as points are added); the several best distinct hypotheses are kept, not one; and
+// the draws come from our seeded generator, not from the process-wide std::rand().
+std::vector<Hypothesis> Registration::Internals::sampleConsensus(
+    const PointCloud& source, Cloud::Ptr src, const RegistrationParams& params,
+    RegistrationResult& result, const std::function<void(double)>& report) const {
+  const std::size_t n = source.size();
+  estimateNormals(src, params.normalRadius);
+  Features::Ptr srcFeatures = computeFpfh(src, params.featureRadius);
+  const int k = std::max(1, std::min<int>(params.correspondenceRandomness,
+                                          static_cast<int>(targetThin->size())));
+  std::vector<std::vector<int>> similar(n);
+  std::vector<float> featureDistances;
+  for (std::size_t i = 0; i < n; ++i)
+    featureTree->nearestKSearch((*srcFeatures)[i], k, similar[i], featureDistances);
+  report(0.2);
+
+  Random rng(params.seed);
+  // Points are scored in a shuffled order, so that an early stop has seen a fair sample of C.
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.index(i)]);
+  // Distinctness of two hypotheses: the mean displacement of (up to 64 of) C's points.
+  std::vector<Eigen::Vector3d> probe;
+  for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 64)) probe.push_back(source.points[i]);
+  auto displacement = [&](const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+    double sum = 0;
+    for (const auto& p : probe) sum += (transformed(a, p) - transformed(b, p)).norm();
+    return sum / static_cast<double>(probe.size());
+  };
+
+  const int samples = std::clamp(params.sacSamples, 3, static_cast<int>(n));
+  const double threshold = params.sacMaxCorrespondence;
+  const std::size_t keep = static_cast<std::size_t>(std::max(1, params.sacCandidates));
+  double minDistance = params.minSampleDistance;
+  std::vector<Hypothesis> kept;
+  std::vector<std::size_t> drawn;
+  Eigen::Matrix3Xd from(3, samples), to(3, samples);
+  for (int iteration = 0; iteration < params.sacIterations; ++iteration) {
+    if (iteration % 200 == 0) report(0.2 + 0.5 * iteration / params.sacIterations);
+    // Samples at least minDistance apart; as in PCL, the distance halves when 3 n draws in a
+    // row find no valid sample (a small C).
+    drawn.clear();
+    std::size_t misses = 0;
+    while (static_cast<int>(drawn.size()) < samples) {
+      const std::size_t c = rng.index(n);
+      bool ok = true;
+      for (std::size_t j : drawn)
+        if (j == c || (source.points[j] - source.points[c]).norm() < minDistance) ok = false;
+      if (ok) {
+        drawn.push_back(c);
+        misses = 0;
+      } else if (++misses >= 3 * n) {
+        minDistance *= 0.5;
+        misses = 0;
+      }
+    }
+    for (int j = 0; j < samples; ++j) {
+      const std::size_t c = drawn[static_cast<std::size_t>(j)];
+      const std::vector<int>& options = similar[c];
+      const auto& q = (*targetThin)[static_cast<std::size_t>(options[rng.index(options.size())])];
+      from.col(j) = source.points[c];
+      to.col(j) = q.getVector3fMap().cast<double>();
+    }
+    if (params.sacPrerejection) {
+      bool consistent = true;
+      for (int a = 0; a < samples && consistent; ++a)
+        for (int b = a + 1; b < samples && consistent; ++b)
+          consistent = std::abs((from.col(a) - from.col(b)).norm() - (to.col(a) - to.col(b)).norm()) <=
+                       2.0 * threshold;
+      if (!consistent) continue;
+    }
+    Hypothesis h;
+    h.transform = Eigen::umeyama(from, to, false);
+    if (!h.transform.allFinite()) continue;
+    if (params.maxTiltDeg > 0 && tiltDeg(h.transform) > params.maxTiltDeg) continue;
+    ++result.sacHypotheses;
+    const double bound = kept.size() < keep ? std::numeric_limits<double>::infinity() : kept.back().error;
+    h.error = error(source.points, order, h.transform, threshold, bound);
+    if (h.error >= bound) continue;
+    // A kept hypothesis in the same place that is at least as good wins; the ones this one
+    // beats in its place go.
+    const double separation = threshold;
+    bool dominated = false;
+    for (const auto& other : kept)
+      if (other.error <= h.error && displacement(other.transform, h.transform) < separation) dominated = true;
+    if (dominated) continue;
+    kept.erase(std::remove_if(kept.begin(), kept.end(),
+                              [&](const Hypothesis& other) {
+                                return displacement(other.transform, h.transform) < separation;
+                              }),
+               kept.end());
+    kept.insert(std::upper_bound(kept.begin(), kept.end(), h,
+                                 [](const Hypothesis& a, const Hypothesis& b) { return a.error < b.error; }),
+                h);
+    if (kept.size() > keep) kept.pop_back();
+  }
+  result.sacIterations = params.sacIterations;
+  report(0.7);
+  return kept;
+}
+
+Refined Registration::Internals::refine(Cloud::Ptr src, const Eigen::Matrix4d& start,
+                                        const RegistrationParams& params) const {
+  std::vector<double> stages;
+  for (double distance : params.icpSchedule)
+    if (distance > params.icpMaxCorrespondence) stages.push_back(distance);
+  std::sort(stages.rbegin(), stages.rend());
+  stages.push_back(params.icpMaxCorrespondence);
+
+  CountingIcp icp;
+  icp.setInputSource(src);
+  icp.setInputTarget(targetFull);
+  icp.setSearchMethodTarget(icpTree, true);  // built once in setTarget()
+  // PCL's ICP default (point to point, by SVD) for the final stage.
+  const auto pointToPoint = std::make_shared<
+      pcl::registration::TransformationEstimationSVD<pcl::PointNormal, pcl::PointNormal, float>>();
+  icp.setMaximumIterations(params.icpIterations);
+  icp.setTransformationEpsilon(params.icpTransformationEpsilon);
+  icp.setEuclideanFitnessEpsilon(params.icpFitnessEpsilon);
+  Refined r;
+  r.transform = start;
+  Cloud aligned;
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const double distance = stages[i];
+    const bool last = i + 1 == stages.size();
+    if (params.icpPointToPlane && targetNormals && !last)
+      icp.setTransformationEstimation(std::make_shared<PointToPlaneStep>());
+    else
+      icp.setTransformationEstimation(pointToPoint);
+    icp.setMaxCorrespondenceDistance(distance);
+    icp.align(aligned, r.transform.cast<float>());
+    r.iterations += icp.iterations();
+    // A stage without enough correspondences leaves the estimate as it was.
+    r.converged = icp.hasConverged();
+    if (r.converged) r.transform = icp.getFinalTransformation().cast<double>();
+  }
+  return r;
 }
 
 RegistrationResult Registration::align(const PointCloud& source, const RegistrationParams& params,
@@ -144,105 +456,97 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
   if (!d_->targetFull) throw Error("registration has no target cloud");
   checkCloud(source, "the source cloud");
   if (!(params.icpMaxCorrespondence > 0)) throw Error("ICP max correspondence distance must be positive");
+  for (double distance : params.icpSchedule)
+    if (!std::isfinite(distance)) throw Error("the ICP schedule has a non-finite distance");
   if (params.icpIterations < 1) throw Error("ICP iterations must be at least 1");
   auto report = [&](double f) {
     if (progress && !progress(f)) throw Error("cancelled");
   };
   RegistrationResult result;
   Cloud::Ptr src = toPcl(source);
+  // SAC-IA's error also ranks ICP's results (a distance is needed even when SAC-IA is skipped).
+  const double threshold = params.sacMaxCorrespondence > 0 ? params.sacMaxCorrespondence : 0.02;
+  std::vector<std::size_t> all(source.size());
+  std::iota(all.begin(), all.end(), 0);
+  const double unbounded = std::numeric_limits<double>::infinity();
 
-  if (seed) {
-    if (!seed->allFinite()) throw Error("the seed transform is not finite");
-    result.initial = *seed;
-    result.message = "ICP from the given seed";
-  } else if (params.method == RegistrationParams::Method::SacIaIcp) {
+  Refined best;
+  if (seed || params.method == RegistrationParams::Method::Icp) {
+    if (seed && !seed->allFinite()) throw Error("the seed transform is not finite");
+    result.initial = seed ? *seed : Eigen::Matrix4d::Identity();
+    result.message = seed ? "ICP from the given seed" : "ICP from the identity";
+    report(0.1);
+    // Starts: the initial transform, then (seedSpreadDeg > 0) it turned both ways about each
+    // axis through C's centroid as the initial transform places it.
+    std::vector<Eigen::Matrix4d> starts{result.initial};
+    if (params.seedSpreadDeg > 0) {
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (const auto& p : source.points) centre += p;
+      centre = transformed(result.initial, centre / static_cast<double>(source.size()));
+      for (int axis = 0; axis < 3; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+          const Eigen::Matrix3d r =
+              Eigen::AngleAxisd(sign * params.seedSpreadDeg * M_PI / 180.0, Eigen::Vector3d::Unit(axis))
+                  .toRotationMatrix();
+          turn.topLeftCorner<3, 3>() = r;
+          turn.topRightCorner<3, 1>() = centre - r * centre;
+          starts.push_back(turn * result.initial);
+        }
+    }
+    double bestError = unbounded;
+    bool anyWithinLimits = false;
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      const Refined r = d_->refine(src, starts[i], params);
+      const bool within = !seed || withinLimits(r.transform, *seed, params);
+      const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
+      // A result within the correction limits beats any beyond them; then the lower error.
+      if (i == 0 || (within && !anyWithinLimits) || (within == anyWithinLimits && e < bestError)) {
+        best = r;
+        bestError = e;
+        anyWithinLimits = anyWithinLimits || within;
+      }
+      report(0.1 + 0.85 * double(i + 1) / starts.size());
+    }
+    result.candidates = static_cast<int>(starts.size());
+  } else {
     if (!(params.featureRadius > params.normalRadius))
       throw Error("the feature radius must exceed the normal radius");
     if (params.sacIterations < 1) throw Error("SAC-IA iterations must be at least 1");
-    const std::array<double, 3> key{params.normalRadius, params.featureRadius, params.modelVoxel};
-    if (!d_->featureKey || *d_->featureKey != key) {
-      Cloud::Ptr thin(new Cloud);
-      if (params.modelVoxel > 0) {
-        pcl::VoxelGrid<pcl::PointNormal> grid;
-        grid.setInputCloud(d_->targetFull);
-        const float v = static_cast<float>(params.modelVoxel);
-        grid.setLeafSize(v, v, v);
-        grid.filter(*thin);
-      } else {
-        *thin = *d_->targetFull;
-      }
-      // Averaged face normals lose length in the voxel grid; re-estimate them on the thin cloud
-      // unless the target had none at all.
-      if (!d_->target.hasNormals() || params.modelVoxel > 0) estimateNormals(thin, params.normalRadius);
-      d_->targetThin = thin;
-      d_->targetFeatures = computeFpfh(thin, params.featureRadius);
-      d_->featureKey = key;
-      ++d_->featureComputations;
-    }
+    if (!(params.sacMaxCorrespondence > 0))
+      throw Error("the SAC-IA max correspondence distance must be positive");
+    d_->prepareFeatures(params);
     report(0.1);
-    estimateNormals(src, params.normalRadius);
-    Features::Ptr srcFeatures = computeFpfh(src, params.featureRadius);
-    report(0.2);
-
-    pcl::SampleConsensusInitialAlignment<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33> sac;
-    sac.setInputSource(src);
-    sac.setSourceFeatures(srcFeatures);
-    sac.setInputTarget(d_->targetThin);
-    sac.setTargetFeatures(d_->targetFeatures);
-    sac.setMinSampleDistance(static_cast<float>(params.minSampleDistance));
-    sac.setMaxCorrespondenceDistance(params.sacMaxCorrespondence);
-    sac.setNumberOfSamples(params.sacSamples);
-    sac.setCorrespondenceRandomness(params.correspondenceRandomness);
-    // In chunks, so that progress shows and Stop works; each chunk starts from the best so far
-    // (SAC-IA keeps a guess unless a draw beats it), so the chunks add up to one long run.
-    const int chunk = 100;
-    Eigen::Matrix4f best = Eigen::Matrix4f::Identity();
-    {
-      std::lock_guard<std::mutex> lock(randMutex());
-      std::srand(static_cast<unsigned>(params.seed));
-      Cloud aligned;
-      for (int done = 0; done < params.sacIterations; done += chunk) {
-        sac.setMaximumIterations(std::min(chunk, params.sacIterations - done));
-        sac.align(aligned, best);
-        best = sac.getFinalTransformation();
-        result.sacIterations += std::min(chunk, params.sacIterations - done);
-        report(0.2 + 0.6 * (done + chunk) / params.sacIterations);
+    const std::vector<Hypothesis> hypotheses = d_->sampleConsensus(source, src, params, result, report);
+    if (hypotheses.empty()) throw Error("SAC-IA found no hypothesis (is the upright prior too strict?)");
+    // Each candidate through ICP; the lowest error after ICP wins.
+    double bestError = unbounded;
+    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+      const Refined r = d_->refine(src, hypotheses[i].transform, params);
+      const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
+      if (i == 0 || e < bestError) {
+        bestError = e;
+        best = r;
+        result.initial = hypotheses[i].transform;
       }
+      report(0.7 + 0.25 * double(i + 1) / hypotheses.size());
     }
-    result.initial = toDouble(best);
-    result.message = "SAC-IA then ICP";
-  } else {
-    result.message = "ICP from the identity";
+    result.candidates = static_cast<int>(hypotheses.size());
+    result.message = "SAC-IA then ICP (" + std::to_string(result.candidates) + " candidates)";
   }
-
-  // ICP, one iteration at a time from the current estimate, for progress and Stop.
-  CountingIcp icp;
-  icp.setInputSource(src);
-  icp.setInputTarget(d_->targetFull);
-  icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointNormal>::Ptr(
-      new pcl::search::KdTree<pcl::PointNormal>));
-  icp.setMaxCorrespondenceDistance(params.icpMaxCorrespondence);
-  icp.setMaximumIterations(params.icpIterations);
-  icp.setTransformationEpsilon(params.icpTransformationEpsilon);
-  icp.setEuclideanFitnessEpsilon(params.icpFitnessEpsilon);
-  Cloud aligned;
-  icp.align(aligned, result.initial.cast<float>());
-  result.icpIterations = icp.iterations();
-  result.converged = icp.hasConverged();
-  result.transform = icp.hasConverged() ? toDouble(icp.getFinalTransformation()) : result.initial;
-  if (!icp.hasConverged()) result.message += "; ICP did not converge (too few correspondences?)";
+  result.icpIterations = best.iterations;
+  result.converged = best.converged;
+  result.transform = best.converged ? best.transform : result.initial;
+  if (!best.converged) result.message += "; ICP did not converge (too few correspondences?)";
   report(0.95);
 
-  if (seed && (params.maxCorrectionTranslation > 0 || params.maxCorrectionRotationDeg > 0)) {
+  if (seed && !withinLimits(result.transform, *seed, params)) {
     const double dt = translationError(result.transform, *seed);
     const double dr = rotationErrorDeg(result.transform, *seed);
-    if ((params.maxCorrectionTranslation > 0 && dt > params.maxCorrectionTranslation) ||
-        (params.maxCorrectionRotationDeg > 0 && dr > params.maxCorrectionRotationDeg)) {
-      result.correctionRefused = true;
-      result.message += "; ICP's correction (" + std::to_string(dt * 1000) + " mm, " +
-                        std::to_string(dr) + " deg) exceeds the limits: the seed is kept";
-      result.transform = *seed;
-    }
+    result.correctionRefused = true;
+    result.message += "; ICP's correction (" + std::to_string(dt * 1000) + " mm, " +
+                      std::to_string(dr) + " deg) exceeds the limits: the seed is kept";
+    result.transform = *seed;
   }
 
   // Report: distances of every transformed source point to its nearest target point.
@@ -251,12 +555,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
   std::vector<int> idx(1);
   std::vector<float> d2(1);
   for (const auto& p : source.points) {
-    const Eigen::Vector3d q = (result.transform * p.homogeneous()).head<3>();
-    pcl::PointNormal pt;
-    pt.x = static_cast<float>(q.x());
-    pt.y = static_cast<float>(q.y());
-    pt.z = static_cast<float>(q.z());
-    if (d_->targetTree->nearestKSearch(pt, 1, idx, d2) < 1) continue;
+    if (d_->targetTree->nearestKSearch(toPoint(transformed(result.transform, p)), 1, idx, d2) < 1) continue;
     sum += d2[0];
     if (std::sqrt(d2[0]) <= params.inlierDistance) {
       inlierSum += d2[0];
@@ -266,6 +565,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
   result.fitness = sum / source.size();
   result.inlierFraction = double(inliers) / source.size();
   result.inlierRmse = inliers ? std::sqrt(inlierSum / inliers) : 0.0;
+  result.sacError = d_->error(source.points, all, result.transform, threshold, unbounded);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report(1.0);
   return result;

@@ -21,15 +21,42 @@ struct RegistrationParams {
   double featureRadius = 0.05;       // m, FPFH support; must exceed normalRadius
   double modelVoxel = 0.005;         // m, P is thinned to this for features; 0: not thinned
   double minSampleDistance = 0.02;   // m, between the samples SAC-IA draws from C
-  double sacMaxCorrespondence = 0.02;// m, SAC-IA's error threshold
-  int sacIterations = 3000;
+  // m: a C point farther than this from P costs a hypothesis as much as any outlier (the error
+  // is the squared distance over its square, truncated at 1, summed over C).
+  double sacMaxCorrespondence = 0.02;
+  int sacIterations = 1500;  // on the simulated tools 1000 to 3000 give the same results
   int sacSamples = 3;
   int correspondenceRandomness = 5;  // nearest features one correspondence is drawn from
-  // ICP
-  double icpMaxCorrespondence = 0.02;  // m
-  int icpIterations = 100;
+  // The best distinct hypotheses (C points moved by more than sacMaxCorrespondence on average
+  // between any two) each go through ICP, and the one with the lowest SAC-IA error after ICP
+  // wins: SAC-IA's own best is often a near-miss that another hypothesis's basin beats.
+  int sacCandidates = 5;
+  // Skip hypotheses whose sample pairs disagree in length by more than 2 sacMaxCorrespondence
+  // (no rigid motion brings all samples within sacMaxCorrespondence of their matches), as
+  // SampleConsensusPrerejective does; most draws fail this, and scoring them is the slow part.
+  bool sacPrerejection = true;
+  // Upright prior (<= 0: off): when both frames have +z up and the tool stands as its model
+  // does, hypotheses tilting the model's z axis by more than this from the robot's are skipped.
+  // Off by default: a user's model may come in any orientation. On, it rules out upside-down
+  // matches of tools that look alike both ways up, and SAC-IA scores fewer hypotheses.
+  double maxTiltDeg = 0.0;
+  // ICP, coarse to fine: one stage per distance of icpSchedule greater than
+  // icpMaxCorrespondence, then the final stage at icpMaxCorrespondence. The wide stages pull a
+  // seed that is centimetres off into the basin of the fine one (a 2 cm threshold alone leaves
+  // a 3 cm offset with too few correspondences).
+  std::vector<double> icpSchedule = {0.05, 0.02};  // m
+  double icpMaxCorrespondence = 0.01;  // m
+  int icpIterations = 30;              // per stage
+  // Point-to-plane ICP along P's normals (P needs normals; otherwise point-to-point is used):
+  // C's points may slide along P's faces instead of being held by P's sample spacing, which
+  // makes ICP converge from farther and settle more precisely.
+  bool icpPointToPlane = true;
   double icpTransformationEpsilon = 1e-9;
   double icpFitnessEpsilon = 1e-10;
+  // From a seed (or the identity), ICP also starts from it turned by +- this about each axis
+  // through C's centroid (7 starts; <= 0: the seed alone), and the lowest SAC-IA error wins.
+  // A seed's error is mostly a rotation, and ICP from it alone often stops in the wrong basin.
+  double seedSpreadDeg = 10.0;
   // A manual seed may restrict ICP to small corrections (<= 0: no limit). A larger correction
   // is refused: the result is the seed, flagged.
   double maxCorrectionTranslation = 0.0;  // m
@@ -49,7 +76,10 @@ struct RegistrationResult {
   double inlierRmse = 0;      // RMS distance of inliers (m)
   double inlierFraction = 0;  // share of source points within inlierDistance
   int sacIterations = 0;
-  int icpIterations = 0;
+  int sacHypotheses = 0;      // draws that passed pre-rejection and the upright prior and were scored
+  int candidates = 0;         // hypotheses refined by ICP
+  double sacError = 0;        // SAC-IA's error of the result (see sacMaxCorrespondence)
+  int icpIterations = 0;      // over all stages of the winning candidate
   bool converged = false;     // ICP converged
   bool correctionRefused = false;
   double seconds = 0;

@@ -50,3 +50,36 @@ TEST(Density, BadParametersAreErrors) {
   p.radius = 0.06;
   EXPECT_THROW(estimateDensity({{0, 0, 0}}, {{NAN, 0, 0}}, {}, p), Error);
 }
+
+TEST(Density, PeakStaysWithTheActuatingTouchesWhereFsMaximumDrifts) {
+  // A flat 30 x 30 cm plate explored around a functional part at the origin: A+ within 1.5 cm,
+  // A- around it out to 5 cm (denser near the middle, as a robot exploring around a suspected
+  // part makes them). F's maximum drifts to the rim of the explored region; the peak does not.
+  std::vector<Eigen::Vector3d> model;
+  for (double x = -0.15; x <= 0.15 + 1e-9; x += 0.0025)
+    for (double y = -0.15; y <= 0.15 + 1e-9; y += 0.0025) model.emplace_back(x, y, 0);
+  Random rng(3);
+  std::vector<Eigen::Vector3d> pos, neg;
+  for (int i = 0; i < 120; ++i) {
+    const double r = rng.uniform(0.0, 0.05), a = rng.uniform(0.0, 2 * M_PI);
+    (r <= 0.015 ? pos : neg).emplace_back(r * std::cos(a), r * std::sin(a), 0.0);
+  }
+  pos.emplace_back(0.14, 0.14, 0.0);  // a spurious A+ far from everything: too little evidence
+  const DensityResult d = estimateDensity(model, pos, neg, DensityParams{});
+  std::size_t highest = 0;
+  for (std::size_t i = 0; i < model.size(); ++i)
+    if (d.nPlus[i] + d.nMinus[i] >= 10 && !(d.F[i] <= d.F[highest])) highest = i;
+  EXPECT_GT(model[highest].norm(), 0.03);  // the edge effect the peak avoids
+  ASSERT_GE(d.peak.index, 0);
+  EXPECT_LT(model[static_cast<std::size_t>(d.peak.index)].norm(), 0.005);
+  ASSERT_GE(d.peak.highest, 0);
+  EXPECT_LT(model[static_cast<std::size_t>(d.peak.highest)].norm(), 0.02);
+  EXPECT_EQ(d.peak.votes, pos.size() - 1);  // all but the spurious one
+  // The same from the brute-force reference; and no A+, no peak.
+  const DensityResult b = estimateDensityBruteForce(model, pos, neg, DensityParams{});
+  EXPECT_EQ(b.peak.index, d.peak.index);
+  EXPECT_EQ(estimateDensity(model, {}, neg, DensityParams{}).peak.index, -1);
+  DensityParams bad;
+  bad.peakMinEvidence = 0;
+  EXPECT_THROW(estimateDensity(model, pos, neg, bad), Error);
+}

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
 #include <filesystem>
 
 #include "io/ModelIO.h"
@@ -109,6 +110,8 @@ TEST(Registration, PclBunnyIcpGivesPclsExpectedTransform) {
   p.icpMaxCorrespondence = 0.05;
   p.icpTransformationEpsilon = 0;  // PCL's test runs all 50 iterations
   p.icpFitnessEpsilon = 0;
+  p.icpPointToPlane = false;  // PCL's ICP as its test runs it: point to point, from one start
+  p.seedSpreadDeg = 0;
   const RegistrationResult r = reg.align(source, p);
   Eigen::Matrix4d expected;
   expected << 0.8806, 0.0365, -0.4724, 0.03453, -0.02354, 0.9992, 0.03326, -0.001519, 0.4732,
@@ -185,4 +188,85 @@ TEST(Registration, SeedRecoversKnownTransformAndLimitsCorrections) {
   EXPECT_EQ(limited.transform, seed);
   // Stop: a progress callback that says no cancels the run.
   EXPECT_THROW(reg.align(source, RegistrationParams{}, &seed, [](double) { return false; }), Error);
+}
+
+TEST(Registration, CoarseToFineIcpRecoversAFarSeedAndPlanesStayFinite) {
+  // The box surface again (with face normals, for point-to-plane), and a seed 15 degrees and
+  // 3 cm off: the wide stages of the schedule bring it into the fine stage's reach.
+  PointCloud target;
+  Random rng(5);
+  const Eigen::Vector3d size(0.12, 0.08, 0.05);
+  for (int i = 0; i < 6000; ++i) {
+    const int face = i % 6, axis = face / 2;
+    Eigen::Vector3d p(rng.uniform(0, size.x()), rng.uniform(0, size.y()), rng.uniform(0, size.z()));
+    p[axis] = (face % 2) * size[axis];
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    n[axis] = face % 2 ? 1.0 : -1.0;
+    target.points.push_back(p);
+    target.normals.push_back(n);
+  }
+  const Eigen::Matrix4d truth = knownTransform();
+  PointCloud source;
+  for (std::size_t i = 0; i < target.size(); i += 12) source.points.push_back(apply(truth, target.points[i]));
+  Eigen::Matrix4d off = Eigen::Matrix4d::Identity();
+  off.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(15.0 * M_PI / 180.0, Eigen::Vector3d(1, -1, 2).normalized()).toRotationMatrix();
+  off.topRightCorner<3, 1>() = Eigen::Vector3d(0.02, -0.015, 0.015);  // 2.9 cm
+  const Eigen::Matrix4d seed = off * truth.inverse();
+  Registration reg;
+  reg.setTarget(target);
+  for (bool pointToPlane : {false, true}) {
+    RegistrationParams p;
+    p.icpPointToPlane = pointToPlane;
+    p.icpIterations = 300; p.icpTransformationEpsilon = 0; p.icpFitnessEpsilon = 0;
+    const RegistrationResult r = reg.align(source, p, &seed);
+    EXPECT_TRUE(r.converged) << pointToPlane;
+    std::printf("[ figures  ] %s: %.3f deg %.2f mm\n", pointToPlane ? "point-to-plane" : "point-to-point",
+                rotationErrorDeg(r.transform, truth.inverse()), translationError(r.transform, truth.inverse()) * 1000);
+    EXPECT_LT(rotationErrorDeg(r.transform, truth.inverse()), 1.0) << pointToPlane;
+    EXPECT_LT(translationError(r.transform, truth.inverse()), 0.002) << pointToPlane;
+    EXPECT_EQ(r.candidates, 7);  // the seed and six turns of it
+  }
+  // C on one face only: point-to-plane cannot fix the slides along it, and leaves them alone
+  // rather than returning NaN (PCL's own point-to-plane step inverts a singular matrix there).
+  PointCloud face;
+  for (std::size_t i = 0; i < target.size(); ++i)
+    if (target.normals[i].z() > 0.5) face.points.push_back(apply(truth, target.points[i]));
+  const Eigen::Matrix4d near = [&] {
+    Eigen::Matrix4d t = truth.inverse();
+    t(2, 3) += 0.004;
+    return t;
+  }();
+  const RegistrationResult flat = reg.align(face, RegistrationParams{}, &near);
+  EXPECT_TRUE(flat.transform.allFinite());
+  EXPECT_LT(flat.inlierRmse, 5e-4);  // back on the face
+}
+
+TEST(Registration, UprightPriorKeepsHypothesesUpright) {
+  // An asymmetric L of two boxes, moved by a known rigid motion that keeps z up; with the prior
+  // every hypothesis SAC-IA scores tilts z by at most the limit, so the result does too.
+  PointCloud target;
+  Random rng(6);
+  for (int i = 0; i < 8000; ++i) {
+    const bool arm = i % 3 == 0;
+    const Eigen::Vector3d lo = arm ? Eigen::Vector3d(0, 0, 0.04) : Eigen::Vector3d(0, 0, 0);
+    const Eigen::Vector3d hi = arm ? Eigen::Vector3d(0.03, 0.03, 0.15) : Eigen::Vector3d(0.12, 0.05, 0.04);
+    Eigen::Vector3d p(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+    const int axis = static_cast<int>(rng.index(3));
+    p[axis] = rng.chance(0.5) ? lo[axis] : hi[axis];
+    target.points.push_back(p);
+  }
+  Eigen::Matrix4d move = Eigen::Matrix4d::Identity();
+  move.topLeftCorner<3, 3>() = Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  move.topRightCorner<3, 1>() = Eigen::Vector3d(0.5, 0.1, 0.1);
+  PointCloud source;
+  for (std::size_t i = 0; i < target.size(); i += 10) source.points.push_back(apply(move, target.points[i]));
+  Registration reg;
+  reg.setTarget(target);
+  RegistrationParams p;
+  p.maxTiltDeg = 10;
+  const RegistrationResult r = reg.align(source, p);
+  EXPECT_GT(r.sacHypotheses, 0);
+  EXPECT_LT(rotationErrorDeg(r.transform, move.inverse()), 2.0);
+  EXPECT_LT(translationError(r.transform, move.inverse()), 0.005);
 }

@@ -1,0 +1,225 @@
+#include "app/RegistrationOptions.h"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "io/ParamsJson.h"
+#include "io/TransformFile.h"
+#include "model/Error.h"
+
+namespace actuate {
+
+namespace {
+
+std::string scheduleText(const std::vector<double>& schedule) {
+  if (schedule.empty()) return "none";
+  std::ostringstream s;
+  for (std::size_t i = 0; i < schedule.size(); ++i) s << (i ? "," : "") << schedule[i];
+  return s.str();
+}
+
+// "0.05,0.02" or "none" (no wide stages); the values are checked with the JSON's.
+nlohmann::json parseSchedule(const std::string& text) {
+  nlohmann::json list = nlohmann::json::array();
+  if (text == "none") return list;
+  std::istringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size())
+      throw Error("--icp-schedule: '" + item + "' is not a distance (give e.g. 0.05,0.02 or none)");
+    list.push_back(v);
+  }
+  return list;
+}
+
+}  // namespace
+
+void RegistrationOptions::add(CLI::App& cmd, bool withDensity) {
+  params_ = cmd.get_option_no_throw("--params");
+  if (!params_)
+    params_ =
+        cmd.add_option("--params", paramsFile_, "Parameters file (JSON)")->check(CLI::ExistingFile);
+  auto* transform = cmd.add_option("--seed-transform", seedTransform_,
+                                   "Seed: a transform file (JSON \"matrix\"); ICP starts from it")
+                        ->check(CLI::ExistingFile);
+  auto* pairs = cmd.add_option("--seed-pairs", seedPairs_,
+                               "Seed: a point-pairs CSV, fitted rigidly; ICP starts from the fit")
+                    ->check(CLI::ExistingFile);
+  transform->excludes(pairs);
+  const RegistrationParams d;
+  auto dflt = [](auto v) {
+    std::ostringstream s;
+    s << " (" << v << ")";
+    return s.str();
+  };
+  cmd.add_option("--method", method_,
+                 "Registration without a seed: sac-ia+icp or icp (from identity)")
+      ->check(CLI::IsMember({"sac-ia+icp", "icp"}));
+  cmd.add_option("--normal-radius", normalRadius_,
+                 "Source normals radius, m" + dflt(d.normalRadius));
+  cmd.add_option("--feature-radius", featureRadius_, "FPFH radius, m" + dflt(d.featureRadius));
+  cmd.add_option(
+      "--model-voxel", modelVoxel_,
+      "Target thinned to this voxel for features, m; 0: not thinned" + dflt(d.modelVoxel));
+  cmd.add_option("--min-sample-distance", minSampleDistance_,
+                 "SAC-IA: distance between drawn samples, m" + dflt(d.minSampleDistance));
+  cmd.add_option("--sac-max-correspondence", sacMaxCorrespondence_,
+                 "SAC-IA: error threshold, m" + dflt(d.sacMaxCorrespondence));
+  cmd.add_option("--sac-iterations", sacIterations_, "SAC-IA iterations" + dflt(d.sacIterations));
+  cmd.add_option("--sac-samples", sacSamples_, "SAC-IA samples per draw" + dflt(d.sacSamples));
+  cmd.add_option(
+      "--correspondence-randomness", correspondenceRandomness_,
+      "SAC-IA: nearest features a correspondence is drawn from" + dflt(d.correspondenceRandomness));
+  cmd.add_option("--sac-candidates", sacCandidates_,
+                 "SAC-IA: best distinct hypotheses refined by ICP" + dflt(d.sacCandidates));
+  cmd.add_option("--sac-prerejection", sacPrerejection_,
+                 std::string("SAC-IA: skip draws no rigid motion fits, true/false (") +
+                     (d.sacPrerejection ? "true" : "false") + ")");
+  cmd.add_option(
+      "--max-tilt", maxTiltDeg_,
+      "SAC-IA: skip hypotheses tilting z by more than this, degrees; 0: off" + dflt(d.maxTiltDeg));
+  cmd.add_option("--sac-seed", sacSeed_,
+                 "SAC-IA random seed: same seed, same result" + dflt(d.seed));
+  cmd.add_option("--icp-max-correspondence", icpMaxCorrespondence_,
+                 "ICP: max correspondence distance, m" + dflt(d.icpMaxCorrespondence));
+  cmd.add_option("--icp-iterations", icpIterations_,
+                 "ICP iterations per stage" + dflt(d.icpIterations));
+  cmd.add_option("--icp-schedule", icpSchedule_,
+                 "ICP: wider stages first, distances in m, e.g. 0.05,0.02; none: one stage (" +
+                     scheduleText(d.icpSchedule) + ")");
+  cmd.add_option("--icp-point-to-plane", icpPointToPlane_,
+                 std::string("ICP: point-to-plane along the target's normals, true/false (") +
+                     (d.icpPointToPlane ? "true" : "false") + ")");
+  cmd.add_option(
+      "--seed-spread", seedSpreadDeg_,
+      "ICP also starts from the seed turned by +- this about each axis, degrees; 0: off" +
+          dflt(d.seedSpreadDeg));
+  cmd.add_option("--icp-transformation-epsilon", icpTransformationEpsilon_,
+                 "ICP: convergence on the transform change" + dflt(d.icpTransformationEpsilon));
+  cmd.add_option("--icp-fitness-epsilon", icpFitnessEpsilon_,
+                 "ICP: convergence on the fitness change" + dflt(d.icpFitnessEpsilon));
+  cmd.add_option("--max-correction-translation", maxCorrectionTranslation_,
+                 "With a seed: refuse ICP corrections beyond this, m; 0: no limit" +
+                     dflt(d.maxCorrectionTranslation));
+  cmd.add_option("--max-correction-rotation", maxCorrectionRotation_,
+                 "With a seed: refuse ICP corrections beyond this, degrees; 0: no limit" +
+                     dflt(d.maxCorrectionRotationDeg));
+  cmd.add_option(
+      "--inlier-distance", inlierDistance_,
+      "Report: source points within this of the target are inliers, m" + dflt(d.inlierDistance));
+  if (withDensity) {
+    const DensityParams dd;
+    cmd.add_option("--density-radius", densityRadius_, "Density: radius d, m" + dflt(dd.radius));
+    cmd.add_option(
+        "--min-evidence", minEvidence_,
+        "Density: F is undefined below this many A+ and A- points within d" + dflt(dd.minEvidence));
+    cmd.add_option(
+        "--peak-min-evidence", peakMinEvidence_,
+        "Density peak: A+ points vote only where n+ + n- reaches this" + dflt(dd.peakMinEvidence));
+    cmd.add_option("--threads", threads_, "Density: threads; 0: all" + dflt(dd.threads));
+  }
+}
+
+PipelineParams RegistrationOptions::resolve(const PipelineParams& base) const {
+  const std::string file = params_ && params_->count() ? params_->as<std::string>() : std::string();
+  PipelineParams p = file.empty() ? base : readPipelineParams(file, base);
+  // The flags go through the same JSON validation as a file, so the checks live in one place.
+  nlohmann::json j = nlohmann::json::object();
+  auto set = [&](const char* group, const char* key, const auto& value) {
+    if (value) j[group][key] = *value;
+  };
+  set("registration", "method", method_);
+  set("registration", "normal_radius", normalRadius_);
+  set("registration", "feature_radius", featureRadius_);
+  set("registration", "model_voxel", modelVoxel_);
+  set("registration", "min_sample_distance", minSampleDistance_);
+  set("registration", "sac_max_correspondence", sacMaxCorrespondence_);
+  set("registration", "sac_iterations", sacIterations_);
+  set("registration", "sac_samples", sacSamples_);
+  set("registration", "correspondence_randomness", correspondenceRandomness_);
+  set("registration", "sac_candidates", sacCandidates_);
+  set("registration", "sac_prerejection", sacPrerejection_);
+  set("registration", "max_tilt_deg", maxTiltDeg_);
+  if (icpSchedule_) j["registration"]["icp_schedule"] = parseSchedule(*icpSchedule_);
+  set("registration", "icp_point_to_plane", icpPointToPlane_);
+  set("registration", "seed_spread_deg", seedSpreadDeg_);
+  set("registration", "seed", sacSeed_);
+  set("registration", "icp_max_correspondence", icpMaxCorrespondence_);
+  set("registration", "icp_iterations", icpIterations_);
+  set("registration", "icp_transformation_epsilon", icpTransformationEpsilon_);
+  set("registration", "icp_fitness_epsilon", icpFitnessEpsilon_);
+  set("registration", "max_correction_translation", maxCorrectionTranslation_);
+  set("registration", "max_correction_rotation_deg", maxCorrectionRotation_);
+  set("registration", "inlier_distance", inlierDistance_);
+  set("density", "radius", densityRadius_);
+  set("density", "min_evidence", minEvidence_);
+  set("density", "peak_min_evidence", peakMinEvidence_);
+  set("density", "threads", threads_);
+  // An empty object would read as a (bare) detection group; nothing to overlay then anyway.
+  if (!j.empty()) pipelineParamsFromJson(j.dump(), "command line", p);
+  return p;
+}
+
+RegistrationParams RegistrationOptions::resolveRegistration(const RegistrationParams& base) const {
+  PipelineParams p;
+  p.registration = base;
+  return resolve(p).registration;
+}
+
+DensityParams RegistrationOptions::resolveDensity(const DensityParams& base) const {
+  PipelineParams p;
+  p.density = base;
+  return resolve(p).density;
+}
+
+std::optional<ManualSeed> RegistrationOptions::seed() const {
+  if (!seedTransform_.empty()) {
+    ManualSeed s;
+    s.transform = readTransformFile(seedTransform_);
+    return s;
+  }
+  if (!seedPairs_.empty()) {
+    ManualSeed s;
+    s.pairs = readPointPairsCsv(seedPairs_);
+    return s;
+  }
+  return std::nullopt;
+}
+
+std::string RegistrationOptions::seedKind() const {
+  return !seedTransform_.empty() ? "transform" : !seedPairs_.empty() ? "pairs" : "";
+}
+
+std::string initialFrom(const ManualSeed& seed, const RegistrationParams& params) {
+  // The same precedence as Pipeline::registerEvents: pairs, then a transform, then the method.
+  if (!seed.pairs.empty()) return "seed pairs";
+  if (seed.transform) return "seed transform";
+  return params.method == RegistrationParams::Method::SacIaIcp ? "sac-ia" : "identity";
+}
+
+void printRegistration(const RegistrationResult& r, const std::string& from, std::ostream& out) {
+  const std::string method = from == "sac-ia" ? "sac-ia+icp" : "icp from the " + from;
+  out << "registration " << method << ": " << r.message << "\n";
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "  fitness %.3g m^2, inlier RMSE %.2f mm, inliers %.1f%%, converged %s\n",
+                r.fitness, r.inlierRmse * 1000, r.inlierFraction * 100, r.converged ? "yes" : "no");
+  out << line;
+  std::snprintf(line, sizeof line,
+                "  %d SAC-IA iterations (%d hypotheses scored, %d refined), %d ICP iterations, "
+                "%.2f s%s\n",
+                r.sacIterations, r.sacHypotheses, r.candidates, r.icpIterations, r.seconds,
+                r.correctionRefused ? "; correction refused" : "");
+  out << line;
+}
+
+}  // namespace actuate

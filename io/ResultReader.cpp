@@ -1,0 +1,190 @@
+#include "io/ResultReader.h"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "io/CsvReader.h"
+#include "model/Error.h"
+
+namespace actuate {
+
+namespace {
+
+bool blank(std::string_view s) { return s.find_first_not_of(" \t") == std::string_view::npos; }
+
+// One scalar property of the PLY vertex element.
+struct PlyProperty {
+  std::string name;
+  char kind = 'f';         // 'i' signed, 'u' unsigned, 'f' floating
+  std::size_t size = 4;    // bytes
+  std::size_t offset = 0;  // within a binary vertex record
+};
+
+bool plyType(const std::string& t, PlyProperty& p) {
+  static const std::map<std::string, std::pair<char, std::size_t>> types = {
+      {"char", {'i', 1}},  {"int8", {'i', 1}},    {"uchar", {'u', 1}},  {"uint8", {'u', 1}},
+      {"short", {'i', 2}}, {"int16", {'i', 2}},   {"ushort", {'u', 2}}, {"uint16", {'u', 2}},
+      {"int", {'i', 4}},   {"int32", {'i', 4}},   {"uint", {'u', 4}},   {"uint32", {'u', 4}},
+      {"float", {'f', 4}}, {"float32", {'f', 4}}, {"double", {'f', 8}}, {"float64", {'f', 8}}};
+  const auto it = types.find(t);
+  if (it == types.end()) return false;
+  p.kind = it->second.first;
+  p.size = it->second.second;
+  return true;
+}
+
+// Little-endian bytes to a double (the hosts this builds for are little-endian, as the file).
+double decode(const char* at, const PlyProperty& p) {
+  auto get = [&](auto v) {
+    std::memcpy(&v, at, sizeof v);
+    return static_cast<double>(v);
+  };
+  switch (p.kind) {
+    case 'i':
+      return p.size == 1   ? get(std::int8_t{})
+             : p.size == 2 ? get(std::int16_t{})
+                           : get(std::int32_t{});
+    case 'u':
+      return p.size == 1   ? get(std::uint8_t{})
+             : p.size == 2 ? get(std::uint16_t{})
+                           : get(std::uint32_t{});
+    default:
+      return p.size == 4 ? get(float{}) : get(double{});
+  }
+}
+
+}  // namespace
+
+DetectionResult readEventsCsv(const Session& session, const std::filesystem::path& file) {
+  CsvReader csv(file);
+  auto need = [&](const std::string& name) {
+    const int c = csv.column(name);
+    if (c < 0) csv.failHeader(name, "missing column");
+    return c;
+  };
+  const int trialCol = need("trial"), actuatedCol = need("actuated"),
+            timeCol = need("actuation_time");
+  std::vector<int> touchCols;
+  for (const auto& a : session.arrays) touchCols.push_back(need("touch_" + a.name));
+  DetectionResult result;
+  while (csv.next()) {
+    TrialDetection t;
+    t.trial = static_cast<int>(csv.integer(trialCol));
+    const long long actuated = csv.integer(actuatedCol);
+    if (actuated != 0 && actuated != 1) csv.fail(actuatedCol, "expected 0 or 1");
+    t.actuated = actuated == 1;
+    if (t.actuated) t.actuationTime = csv.number(timeCol);
+    for (std::size_t a = 0; a < touchCols.size(); ++a) {
+      ArrayTouch touch;
+      touch.array = static_cast<int>(a);
+      touch.touched = !blank(csv.field(touchCols[a]));
+      if (touch.touched) touch.time = csv.number(touchCols[a]);
+      t.touches.push_back(touch);
+    }
+    result.trials.push_back(std::move(t));
+  }
+  return result;
+}
+
+DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw FileError(name, 0, "", "cannot open the density cloud");
+  std::string line;
+  long lineNo = 0;
+  auto fail = [&](const std::string& problem) -> void {
+    throw FileError(name, lineNo, "", problem);
+  };
+  lineNo = 1;
+  if (!std::getline(in, line) || (line != "ply" && line != "ply\r")) fail("not a PLY file");
+  bool binary = false, inVertex = false, seenVertex = false;
+  std::size_t count = 0, stride = 0;
+  std::vector<PlyProperty> props;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "end_header") break;
+    if (word == "format") {
+      std::string f;
+      words >> f;
+      if (f == "binary_little_endian")
+        binary = true;
+      else if (f != "ascii")
+        fail("format " + f + " is not read (binary_little_endian or ascii)");
+    } else if (word == "element") {
+      std::string element;
+      words >> element;
+      inVertex = element == "vertex";
+      if (inVertex) {
+        words >> count;
+        seenVertex = true;
+      } else if (!seenVertex) {
+        fail("element " + element + " comes before the vertices");
+      }
+    } else if (word == "property" && inVertex) {
+      PlyProperty p;
+      std::string type;
+      words >> type >> p.name;
+      if (type == "list") fail("list property in the vertex element");
+      if (!plyType(type, p)) fail("unknown property type " + type);
+      p.offset = stride;
+      stride += p.size;
+      props.push_back(p);
+    }
+  }
+  if (!in) throw FileError(name, lineNo, "", "the header has no end_header line");
+  if (!seenVertex) throw FileError(name, 0, "", "no vertex element");
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < props.size(); ++i) index[props[i].name] = i;
+  std::array<std::size_t, 6> col{};
+  const std::array<const char*, 6> required = {"x", "y", "z", "F", "n_plus", "n_minus"};
+  for (std::size_t k = 0; k < required.size(); ++k) {
+    const auto it = index.find(required[k]);
+    if (it == index.end())
+      throw FileError(name, 0, required[k], "missing vertex property (not a density cloud?)");
+    col[k] = it->second;
+  }
+
+  DensityCloud cloud;
+  std::vector<double> row(props.size());
+  std::vector<char> record(stride);
+  for (std::size_t v = 0; v < count; ++v) {
+    if (binary) {
+      if (!in.read(record.data(), static_cast<std::streamsize>(stride)))
+        throw FileError(
+            name, 0, "",
+            "ends after " + std::to_string(v) + " of " + std::to_string(count) + " vertices");
+      for (std::size_t i = 0; i < props.size(); ++i)
+        row[i] = decode(record.data() + props[i].offset, props[i]);
+    } else {
+      for (std::size_t i = 0; i < props.size(); ++i) {
+        std::string token;
+        if (!(in >> token))
+          throw FileError(name, 0, props[i].name, "ends at vertex " + std::to_string(v));
+        // strtod reads "nan", which ASCII PLY writers use for undefined values.
+        char* end = nullptr;
+        row[i] = std::strtod(token.c_str(), &end);
+        if (end == token.c_str() || *end)
+          throw FileError(name, 0, props[i].name,
+                          "'" + token + "' is not a number (vertex " + std::to_string(v) + ")");
+      }
+    }
+    cloud.points.emplace_back(row[col[0]], row[col[1]], row[col[2]]);
+    cloud.F.push_back(row[col[3]]);
+    cloud.nPlus.push_back(static_cast<int>(row[col[4]]));
+    cloud.nMinus.push_back(static_cast<int>(row[col[5]]));
+  }
+  return cloud;
+}
+
+}  // namespace actuate

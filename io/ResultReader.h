@@ -1,0 +1,28 @@
+#pragma once
+// Reads back what `actuate-cli process` wrote, for `actuate-cli evaluate`: events.csv and the
+// density cloud. Errors name the file, and where it applies the line and the column or property.
+#include <Eigen/Core>
+#include <filesystem>
+#include <vector>
+
+#include "model/EventDetector.h"
+#include "model/Session.h"
+
+namespace actuate {
+
+// events.csv (writeEventsCsv) as a DetectionResult holding what the file has: per trial, whether
+// and when it actuated and each array's touch and time. Clouds and cells stay empty. Every array
+// of `session` must have its touch_NAME column.
+DetectionResult readEventsCsv(const Session& session, const std::filesystem::path& file);
+
+struct DensityCloud {
+  std::vector<Eigen::Vector3d> points;  // model frame
+  std::vector<double> F;                // NaN where there was too little evidence
+  std::vector<int> nPlus, nMinus;
+};
+
+// A density cloud PLY (writeDensityCloud: binary little-endian or ASCII; needs x y z F n_plus
+// n_minus among the vertex properties, any numeric types).
+DensityCloud readDensityCloudPly(const std::filesystem::path& file);
+
+}  // namespace actuate

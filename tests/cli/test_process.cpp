@@ -1,0 +1,136 @@
+// actuate-cli process: the files it writes, their fields, and report.json's hashes.
+#include <sstream>
+
+#include "CliTestSupport.h"
+
+namespace actuate::test {
+
+namespace {
+
+const char* const kOutputs[] = {"events.csv",  "T.ply",       "A_plus.ply",     "A_minus.ply",
+                                "density.ply", "density.pcd", "transform.json", "report.json"};
+
+// The PCD header's FIELDS line, without the keyword.
+std::string pcdFields(const fs::path& file) {
+  std::istringstream lines(readText(file));
+  std::string line;
+  while (std::getline(lines, line))
+    if (line.rfind("FIELDS ", 0) == 0) return line.substr(7);
+  return {};
+}
+
+}  // namespace
+
+TEST(Process, WritesEveryFile) {
+  const fs::path out = processedFolder();
+  for (const char* name : kOutputs) {
+    EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
+    EXPECT_GT(fs::file_size(out / name), 0u) << name;
+  }
+}
+
+TEST(Process, PrintsTheSummary) {
+  const CliRun& run = processedRun();
+  for (const char* expected :
+       {"trials       30", "actuated", "touches", "f1", "registration", "fitness", "inlier RMSE",
+        "inliers", "converged", "density", "with evidence", "max F"})
+    EXPECT_NE(run.out.find(expected), std::string::npos) << expected << " in\n" << run.out;
+  EXPECT_EQ(run.err, "") << "--quiet: no progress";
+}
+
+TEST(Process, DensityCloudHasTheStatedFields) {
+  const std::string header = plyHeader(processedFolder() / "density.ply");
+  ASSERT_FALSE(header.empty());
+  EXPECT_NE(header.find("format binary_little_endian 1.0"), std::string::npos);
+  EXPECT_NE(header.find("element vertex 20000\n"), std::string::npos) << header;
+  // PCL writes PLY normals under PLY's own names (nx, ny, nz), which MeshLab, CloudCompare and
+  // Open3D read as normals; the PCD keeps normal_x, normal_y, normal_z.
+  const std::string properties =
+      "property double x\nproperty double y\nproperty double z\n"
+      "property float nx\nproperty float ny\nproperty float nz\n"
+      "property float F\nproperty int n_plus\nproperty int n_minus\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  EXPECT_NE(header.find(properties), std::string::npos) << header;
+  EXPECT_EQ(pcdFields(processedFolder() / "density.pcd"),
+            "x y z normal_x normal_y normal_z F n_plus n_minus red green blue");
+}
+
+TEST(Process, EventCloudsHaveTrialArrayTime) {
+  for (const char* name : {"T.ply", "A_plus.ply", "A_minus.ply"}) {
+    const std::string header = plyHeader(processedFolder() / name);
+    EXPECT_NE(header.find("property double x\nproperty double y\nproperty double z\n"
+                          "property int trial\nproperty int array\nproperty double time\n"),
+              std::string::npos)
+        << name << ":\n"
+        << header;
+  }
+  // One A point per trial: A+ and A- together hold all 30.
+  auto vertices = [](const fs::path& f) {
+    const std::string h = plyHeader(f);
+    const std::size_t at = h.find("element vertex ");
+    return at == std::string::npos ? -1 : std::stoi(h.substr(at + 15));
+  };
+  EXPECT_EQ(
+      vertices(processedFolder() / "A_plus.ply") + vertices(processedFolder() / "A_minus.ply"), 30);
+  EXPECT_GT(vertices(processedFolder() / "T.ply"), 30);
+}
+
+TEST(Process, EventsCsvHasOneRowPerTrial) {
+  std::istringstream lines(readText(processedFolder() / "events.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(lines, line));
+  EXPECT_EQ(line, "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm");
+  int rows = 0;
+  while (std::getline(lines, line))
+    if (!line.empty()) {
+      EXPECT_EQ(line.rfind(std::to_string(rows) + ",", 0), 0u) << line;
+      ++rows;
+    }
+  EXPECT_EQ(rows, 30);
+}
+
+TEST(Process, ReportHashesMatchTheFiles) {
+  const nlohmann::json report = readJson(processedFolder() / "report.json");
+  EXPECT_EQ(report.at("format"), "actuate-report");
+  const auto& files = report.at("inputs").at("session").at("files");
+  std::vector<std::string> names;
+  for (const auto& f : files) {
+    names.push_back(f.at("file").get<std::string>());
+    EXPECT_EQ(f.at("sha256").get<std::string>(), sha256sum(f.at("path").get<std::string>()))
+        << f.at("file");
+  }
+  for (const char* name :
+       {"session.json", "audio.wav", "tactile.csv", "poses.csv", "trials.csv", "ground_truth.json"})
+    EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
+  const auto& model = report.at("inputs").at("model");
+  EXPECT_EQ(model.at("sha256").get<std::string>(), sha256sum(model.at("path").get<std::string>()));
+  EXPECT_EQ(model.at("points"), 20000);
+  for (const auto& f : report.at("outputs"))
+    EXPECT_EQ(f.at("sha256").get<std::string>(), sha256sum(f.at("path").get<std::string>()))
+        << f.at("file");
+
+  // What a rerun needs besides the inputs.
+  for (const char* group : {"detection", "registration", "density"})
+    EXPECT_TRUE(report.at("parameters").contains(group)) << group;
+  for (const char* lib : {"pcl", "eigen", "assimp", "libsndfile", "nlohmann_json"})
+    EXPECT_TRUE(report.at("libraries").contains(lib)) << lib;
+  for (const char* stage : {"load_session", "load_model", "detect", "register", "density", "write"})
+    EXPECT_GE(report.at("timings_s").at(stage).get<double>(), 0.0) << stage;
+  EXPECT_EQ(report.at("counts").at("trials"), 30);
+  EXPECT_TRUE(report.at("registration").contains("matrix"));
+}
+
+TEST(Process, TransformFileHoldsARigidMatrixAndTheReport) {
+  const nlohmann::json t = readJson(processedFolder() / "transform.json");
+  const Eigen::Matrix4d m = matrixFromJson(t.at("matrix"));
+  EXPECT_EQ(m.row(3), Eigen::RowVector4d(0, 0, 0, 1));
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  EXPECT_LT((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_NEAR(r.determinant(), 1.0, 1e-6);
+  for (const char* key : {"fitness", "inlier_rmse", "inlier_fraction", "sac_iterations",
+                          "icp_iterations", "converged", "seconds", "method", "params"})
+    EXPECT_TRUE(t.contains(key)) << key;
+  EXPECT_EQ(t.at("method"), "sac-ia+icp");
+}
+
+}  // namespace actuate::test

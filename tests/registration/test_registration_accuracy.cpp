@@ -1,0 +1,205 @@
+// Registration and the density peak on simulated sessions with default parameters, against the
+// sessions' ground truth. The floors are what these seeds give (bench/eval_registration measures
+// ten seeds per tool); they are regression floors, deterministic for the seeds, and they stay
+// below 100 % where the tool's shape leaves the registration undetermined (see
+// docs/registration.md: the flashlight's roll about its barrel, the stapler's flat arm).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <future>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "model/DensityEstimator.h"
+#include "model/Pipeline.h"
+#include "model/Random.h"
+#include "model/SessionSimulator.h"
+#include "model/ToolModel.h"
+
+using namespace actuate;
+
+namespace {
+
+constexpr double kRotationToleranceDeg = 5.0;
+constexpr double kTranslationTolerance = 0.01;  // m
+
+struct Outcome {
+  std::uint64_t seed = 0;
+  double autoRotation = 0, autoTranslation = 0, autoSeconds = 0;
+  double seededRotation = 0, seededTranslation = 0;
+  DensityResult density;  // with the seeded registration
+  bool autoWithin() const {
+    return autoRotation <= kRotationToleranceDeg && autoTranslation <= kTranslationTolerance;
+  }
+  bool seededWithin() const {
+    return seededRotation <= kRotationToleranceDeg && seededTranslation <= kTranslationTolerance;
+  }
+};
+
+// A manual seed as eval_registration makes it: the true transform turned by `degrees` about a
+// random axis and moved by `metres` in a random direction, in the model frame.
+Eigen::Matrix4d perturbed(const Eigen::Matrix4d& truth, double degrees, double metres, Random& rng) {
+  Eigen::Vector3d axis(rng.normal(), rng.normal(), rng.normal());
+  Eigen::Vector3d direction(rng.normal(), rng.normal(), rng.normal());
+  Eigen::Matrix4d delta = Eigen::Matrix4d::Identity();
+  delta.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(degrees * M_PI / 180.0, axis.normalized()).toRotationMatrix();
+  delta.topRightCorner<3, 1>() = metres * direction.normalized();
+  return delta * truth;
+}
+
+Outcome runSession(const ToolModel& tool, const PointCloud& model, std::uint64_t seed) {
+  SimulatorParams sim;
+  sim.trials = 120;
+  sim.seed = seed;
+  const Session session = simulateSession(tool, sim);
+  const Eigen::Matrix4d truth = session.groundTruth->modelFromRobot;
+  Pipeline pipeline(session, model);
+  pipeline.detect(DetectionParams{});
+  Outcome o;
+  o.seed = seed;
+  const RegistrationResult automatic = pipeline.registerEvents(RegistrationParams{});
+  o.autoRotation = rotationErrorDeg(automatic.transform, truth);
+  o.autoTranslation = translationError(automatic.transform, truth);
+  o.autoSeconds = automatic.seconds;
+  Random rng(1000 + seed);
+  ManualSeed manual;
+  manual.transform = perturbed(truth, 15.0, 0.03, rng);
+  const RegistrationResult seeded = pipeline.registerEvents(RegistrationParams{}, manual);
+  o.seededRotation = rotationErrorDeg(seeded.transform, truth);
+  o.seededTranslation = translationError(seeded.transform, truth);
+  o.density = pipeline.density(DensityParams{});
+  return o;
+}
+
+// The sessions of one tool, two at a time (each has its own pipeline, so they share nothing).
+std::vector<Outcome> runSessions(const ToolModel& tool, const PointCloud& model,
+                                 const std::vector<std::uint64_t>& seeds) {
+  std::vector<Outcome> out;
+  for (std::size_t i = 0; i < seeds.size(); i += 2) {
+    std::vector<std::future<Outcome>> batch;
+    for (std::size_t j = i; j < std::min(seeds.size(), i + 2); ++j)
+      batch.push_back(std::async(std::launch::async, runSession, std::cref(tool), std::cref(model), seeds[j]));
+    for (auto& f : batch) out.push_back(f.get());
+  }
+  return out;
+}
+
+PointCloud modelCloud(const ToolModel& tool) {
+  SamplingOptions sampling;
+  sampling.count = 20000;
+  return sampleSurface(tool.mesh, sampling);
+}
+
+int count(const std::vector<Outcome>& outcomes, bool (Outcome::*within)() const) {
+  return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(),
+                                        [&](const Outcome& o) { return (o.*within)(); }));
+}
+
+void printRegistration(const char* tool, const std::vector<Outcome>& outcomes) {
+  double seconds = 0;
+  for (const Outcome& o : outcomes) {
+    std::printf("[ figures  ] %s seed %llu: automatic %.2f deg %.1f mm (%.1f s), seeded %.2f deg %.1f mm\n",
+                tool, static_cast<unsigned long long>(o.seed), o.autoRotation,
+                o.autoTranslation * 1000, o.autoSeconds, o.seededRotation, o.seededTranslation * 1000);
+    seconds += o.autoSeconds;
+  }
+  std::printf("[ figures  ] %s: automatic %d/%zu, seeded %d/%zu within 5 deg and 1 cm; automatic "
+              "%.1f s on average\n",
+              tool, count(outcomes, &Outcome::autoWithin), outcomes.size(),
+              count(outcomes, &Outcome::seededWithin), outcomes.size(), seconds / outcomes.size());
+}
+
+double distanceTo(const PointCloud& model, std::ptrdiff_t index, const Eigen::Vector3d& p) {
+  if (index < 0) return std::numeric_limits<double>::infinity();
+  return (model.points[static_cast<std::size_t>(index)] - p).norm();
+}
+
+}  // namespace
+
+TEST(RegistrationAccuracy, DrillRegistersAndItsPeakFindsTheTrigger) {
+  const ToolModel tool = makeDrill();
+  const PointCloud model = modelCloud(tool);
+  const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2, 3});
+  printRegistration("drill", outcomes);
+  EXPECT_EQ(count(outcomes, &Outcome::seededWithin), 3);
+  EXPECT_GE(count(outcomes, &Outcome::autoWithin), 2);
+  for (const Outcome& o : outcomes) {
+    const double peak = distanceTo(model, o.density.peak.index, tool.functionalPoint);
+    std::printf("[ figures  ] drill seed %llu: F peak %.1f mm from the trigger (%zu A+ votes)\n",
+                static_cast<unsigned long long>(o.seed), peak * 1000, o.density.peak.votes);
+    EXPECT_LE(peak, 0.02) << "seed " << o.seed;
+  }
+}
+
+TEST(RegistrationAccuracy, FlashlightsHighRegionCoversTheSwitch) {
+  const ToolModel tool = makeFlashlight();
+  const PointCloud model = modelCloud(tool);
+  const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2});
+  printRegistration("flashlight", outcomes);
+  // The barrel is a cylinder: only the 1 cm switch button fixes the roll about its axis, so a
+  // seed's roll error mostly survives ICP (see docs/registration.md).
+  EXPECT_GE(count(outcomes, &Outcome::seededWithin), 1);
+  const double reach = SimulatorParams{}.flashlightSwitchRadius + DensityParams{}.radius;
+  for (const Outcome& o : outcomes) {
+    const DensityResult& d = o.density;
+    // The high region: F within 10 % of its maximum, where the evidence suffices for the peak.
+    const auto enough = [&](std::size_t i) {
+      return d.nPlus[i] + d.nMinus[i] >= static_cast<std::uint32_t>(DensityParams{}.peakMinEvidence);
+    };
+    float highest = 0;
+    for (std::size_t i = 0; i < model.size(); ++i)
+      if (enough(i)) highest = std::max(highest, d.F[i]);
+    double farthest = 0;
+    for (std::size_t i = 0; i < model.size(); ++i)
+      if (enough(i) && d.F[i] >= 0.9f * highest)
+        farthest = std::max(farthest, (model.points[i] - tool.functionalPoint).norm());
+    const double peak = distanceTo(model, d.peak.index, tool.functionalPoint);
+    std::printf("[ figures  ] flashlight seed %llu: high region reaches %.1f mm from the switch, "
+                "peak %.1f mm\n",
+                static_cast<unsigned long long>(o.seed), farthest * 1000, peak * 1000);
+    EXPECT_LE(farthest, reach) << "seed " << o.seed;
+    EXPECT_LE(peak, reach) << "seed " << o.seed;
+  }
+}
+
+TEST(RegistrationAccuracy, StaplersDensityRisesAlongTheArm) {
+  const ToolModel tool = makeStapler();
+  const PointCloud model = modelCloud(tool);
+  const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2});
+  printRegistration("stapler", outcomes);
+  // The palm only touches the arm's flat top: nothing fixes where along it C lies, nor which way
+  // round; a seed's slide mostly survives ICP (see docs/registration.md).
+  EXPECT_GE(count(outcomes, &Outcome::seededWithin), 1);
+  // The arm's top face: upward points above the base, split into thirds along the arm.
+  const Eigen::Vector3d along = (tool.functionalPoint - tool.exploreCentre).normalized();
+  std::vector<std::size_t> top;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t i = 0; i < model.size(); ++i)
+    if (model.normals[i].z() > 0.99 && model.points[i].z() > 0.02) {
+      top.push_back(i);
+      lo = std::min(lo, model.points[i].dot(along));
+      hi = std::max(hi, model.points[i].dot(along));
+    }
+  ASSERT_GT(top.size(), 100u);
+  for (const Outcome& o : outcomes) {
+    double sum[3] = {0, 0, 0};
+    int n[3] = {0, 0, 0};
+    for (std::size_t i : top) {
+      if (std::isnan(o.density.F[i])) continue;
+      const int third = std::min(2, static_cast<int>(3 * (model.points[i].dot(along) - lo) / (hi - lo)));
+      sum[third] += o.density.F[i];
+      ++n[third];
+    }
+    ASSERT_GT(n[0] * n[1] * n[2], 0) << "seed " << o.seed;
+    const double back = sum[0] / n[0], middle = sum[1] / n[1], front = sum[2] / n[2];
+    std::printf("[ figures  ] stapler seed %llu: mean F along the arm %.2f (back) %.2f %.2f (front)\n",
+                static_cast<unsigned long long>(o.seed), back, middle, front);
+    EXPECT_LT(back, middle) << "seed " << o.seed;
+    EXPECT_LT(middle, front) << "seed " << o.seed;
+  }
+}
