@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job on the built-in demo: simulate a drill session and run what the pipeline has.
+# The main job on the built-in demo: simulate a drill session, process it, evaluate the result.
 set -euo pipefail
 build="$1"
 out="$2"
@@ -10,6 +10,9 @@ echo "== simulating a 120-trial drill session (seed 1) into $out/session"
 "$cli" simulate --object drill --trials 120 --seed 1 --out "$out/session"
 echo "== inspecting it"
 "$cli" inspect "$out/session"
-echo "== detecting touch and actuation events (paper defaults)"
-"$cli" detect "$out/session" --out "$out/detect"
-echo "== results in $out/detect: events.csv, T.ply, A_plus.ply, A_minus.ply"
+echo "== the whole pipeline: detection, registration onto the model, density"
+rm -rf "$out/result"
+"$cli" process "$out/session" --out "$out/result"
+echo "== compared with the simulator's ground truth"
+"$cli" evaluate "$out/result"
+echo "== results in $out/result (density.ply/.pcd, T/A_plus/A_minus.ply, events.csv, transform.json, report.json)"
