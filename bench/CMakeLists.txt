@@ -14,3 +14,7 @@ target_include_directories(bench_detection SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS}
 # eval_registration: accuracy of automatic and seeded registration on simulated sessions.
 add_executable(eval_registration eval_registration.cpp)
 target_link_libraries(eval_registration PRIVATE actuate_model actuate_warnings)
+
+# bench_density: grid density on 1M model points against brute force.
+add_executable(bench_density bench_density.cpp)
+target_link_libraries(bench_density PRIVATE actuate_model benchmark::benchmark actuate_warnings)
