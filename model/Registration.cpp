@@ -307,11 +307,13 @@ double Registration::Internals::error(const std::vector<Eigen::Vector3d>& source
 
 // SAC-IA (Rusu et al. 2009) as PCL's SampleConsensusInitialAlignment does it: draw sacSamples
 // C points at least minSampleDistance apart, match each to one of its correspondenceRandomness
-// nearest model features at random, fit the rigid motion, keep it if its error is lower. Four
-// differences, none to the algorithm's hypotheses: each C point's nearest model features are
-// looked up once, not once per draw; scoring a hypothesis stops once it cannot be kept (errors
-// only grow as points are added); the several best distinct hypotheses are kept, not one; and
-// the draws come from our seeded generator, not from the process-wide std::rand().
+// nearest model features at random, fit the rigid motion, keep it if its error is lower. What
+// differs, and why: each C point's nearest model features are looked up once, not once per draw
+// (a 33-dimensional search); scoring a hypothesis stops once it cannot be kept (errors only
+// grow as points are added); the several best distinct hypotheses are kept, not one (for ICP to
+// choose from); the draws come from our seeded generator, not from the process-wide
+// std::rand(); and draws may be pre-rejected (sacPrerejection) or skipped by the upright prior
+// (maxTiltDeg).
 std::vector<Hypothesis> Registration::Internals::sampleConsensus(
     const PointCloud& source, Cloud::Ptr src, const RegistrationParams& params,
     RegistrationResult& result, const std::function<void(double)>& report) const {

@@ -47,9 +47,11 @@ struct RegistrationParams {
   std::vector<double> icpSchedule = {0.05, 0.02};  // m
   double icpMaxCorrespondence = 0.01;  // m
   int icpIterations = 30;              // per stage
-  // Point-to-plane ICP along P's normals (P needs normals; otherwise point-to-point is used):
-  // C's points may slide along P's faces instead of being held by P's sample spacing, which
-  // makes ICP converge from farther and settle more precisely.
+  // The wide stages minimise distances along P's normals (P needs normals; otherwise all
+  // stages are point to point): C's points slide along P's faces instead of catching on P's
+  // samples, so ICP comes in from farther. The final stage is always point to point, which
+  // settles without bias: point-to-plane with nearest-point pairs stops short near edges (by
+  // 0.7 deg on a noiseless box) and lets a cylinder's roll creep.
   bool icpPointToPlane = true;
   double icpTransformationEpsilon = 1e-9;
   double icpFitnessEpsilon = 1e-10;
