@@ -122,17 +122,23 @@ class EventGrid {
   std::unordered_map<std::uint64_t, std::vector<std::pair<Eigen::Vector3d, bool>>> cells_;
 };
 
+// Checks the parameters and sizes the result for `points` model points, counts at zero.
+DensityResult emptyResult(std::size_t points, const DensityParams& params) {
+  checkParams(params);
+  DensityResult r;
+  r.F.resize(points);
+  r.nPlus.assign(points, 0);
+  r.nMinus.assign(points, 0);
+  return r;
+}
+
 }  // namespace
 
 DensityResult estimateDensity(const std::vector<Eigen::Vector3d>& model,
                               const std::vector<Eigen::Vector3d>& positives,
                               const std::vector<Eigen::Vector3d>& negatives,
                               const DensityParams& params) {
-  checkParams(params);
-  DensityResult r;
-  r.F.resize(model.size());
-  r.nPlus.assign(model.size(), 0);
-  r.nMinus.assign(model.size(), 0);
+  DensityResult r = emptyResult(model.size(), params);
   const EventGrid grid(positives, negatives, params.radius);
   const double r2 = params.radius * params.radius;
   auto work = [&](std::size_t begin, std::size_t end) {
@@ -163,11 +169,7 @@ DensityResult estimateDensityBruteForce(const std::vector<Eigen::Vector3d>& mode
                                         const std::vector<Eigen::Vector3d>& positives,
                                         const std::vector<Eigen::Vector3d>& negatives,
                                         const DensityParams& params) {
-  checkParams(params);
-  DensityResult r;
-  r.F.resize(model.size());
-  r.nPlus.assign(model.size(), 0);
-  r.nMinus.assign(model.size(), 0);
+  DensityResult r = emptyResult(model.size(), params);
   const double r2 = params.radius * params.radius;
   for (std::size_t i = 0; i < model.size(); ++i) {
     for (const auto& e : positives) r.nPlus[i] += (e - model[i]).squaredNorm() <= r2 ? 1 : 0;
