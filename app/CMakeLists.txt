@@ -10,6 +10,12 @@ add_executable(actuate-cli cli_main.cpp CliCommands.cpp InspectCommand.cpp Simul
   RegistrationOptions.cpp Sha256.cpp)
 target_link_libraries(actuate-cli PRIVATE actuate_app_common actuate_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json OpenSSL::Crypto)
+# Rendering (render, process --snapshot) needs the VTK scene library, built with the GUI layers.
+if(ACTUATE_BUILD_GUI)
+  target_sources(actuate-cli PRIVATE RenderCommand.cpp Snapshot.cpp)
+  target_link_libraries(actuate-cli PRIVATE actuate_scene)
+  target_compile_definitions(actuate-cli PRIVATE ACTUATE_HAVE_RENDER)
+endif()
 install(TARGETS actuate-cli RUNTIME DESTINATION bin)
 
 if(ACTUATE_BUILD_GUI)

@@ -27,6 +27,9 @@ int runCli(int argc, char** argv) {
   addRegisterCommand(app);
   addProcessCommand(app);
   addEvaluateCommand(app);
+#ifdef ACTUATE_HAVE_RENDER
+  addRenderCommand(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

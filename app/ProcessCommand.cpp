@@ -16,6 +16,10 @@
 #include "app/DetectionOptions.h"
 #include "app/ProgressReporter.h"
 #include "app/RegistrationOptions.h"
+#ifdef ACTUATE_HAVE_RENDER
+#include "app/Snapshot.h"
+#include "widgets/OffscreenRenderer.h"
+#endif
 #include "app/Sha256.h"
 #include "io/EventsWriter.h"
 #include "io/LibraryVersions.h"
@@ -43,6 +47,10 @@ struct ProcessOptions {
   bool quiet = false;
   DetectionOptions detection;
   RegistrationOptions registration;
+#ifdef ACTUATE_HAVE_RENDER
+  std::string snapshot;
+  SnapshotOptions snapshotOptions;
+#endif
 };
 
 fs::path absoluteNormal(const fs::path& p) { return fs::absolute(p).lexically_normal(); }
@@ -87,6 +95,12 @@ Json matrixJson(const Eigen::Matrix4d& m) {
 
 void run(const ProcessOptions& opt) {
   StageClock clock;
+#ifdef ACTUATE_HAVE_RENDER
+  if (!opt.snapshot.empty()) {  // fail before the work, not after it
+    SnapshotOptions::parseSize(opt.snapshotOptions.sizeText);
+    requireDisplay();
+  }
+#endif
   // Project first: the command line overrides what it holds.
   Project project;
   if (!opt.project.empty()) project = readProject(opt.project);
@@ -294,6 +308,14 @@ void run(const ProcessOptions& opt) {
             << ": events.csv, T.ply, A_plus.ply, A_minus.ply, density.ply, density.pcd, "
                "transform.json, report.json\n";
   if (!opt.saveProject.empty()) std::cout << "project      " << opt.saveProject << "\n";
+#ifdef ACTUATE_HAVE_RENDER
+  // From the files just written, as `render` would: the two cannot drift apart.
+  if (!opt.snapshot.empty()) {
+    SnapshotOptions snapshot = opt.snapshotOptions;
+    snapshot.colorMap = colors.name();
+    std::cout << renderResultSnapshot(outDir, snapshot, opt.snapshot) << "\n";
+  }
+#endif
 }
 
 }  // namespace
@@ -317,6 +339,11 @@ void addProcessCommand(CLI::App& app) {
   cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
   opt->detection.add(*cmd);
   opt->registration.add(*cmd, true);
+#ifdef ACTUATE_HAVE_RENDER
+  cmd->add_option("--snapshot", opt->snapshot,
+                  "Render the result offscreen to this PNG at the end (as `render`; needs X)");
+  opt->snapshotOptions.add(*cmd, "snapshot-");
+#endif
   cmd->callback([opt] { run(*opt); });
 }
 

@@ -93,10 +93,24 @@ DetectionResult readEventsCsv(const Session& session, const std::filesystem::pat
   return result;
 }
 
-DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
+namespace {
+
+// The vertex element of a PLY file as columns of doubles, by property name. `what` names the
+// kind of cloud in messages ("density cloud"). Every name of `required` must be a property.
+struct PlyColumns {
+  std::size_t count = 0;
+  std::map<std::string, std::vector<double>> columns;
+  const std::vector<double>* find(const std::string& n) const {
+    const auto it = columns.find(n);
+    return it == columns.end() ? nullptr : &it->second;
+  }
+};
+
+PlyColumns readPlyVertices(const std::filesystem::path& file, const char* what,
+                           const std::vector<std::string>& required) {
   const std::string name = file.string();
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw FileError(name, 0, "", "cannot open the density cloud");
+  if (!in) throw FileError(name, 0, "", std::string("cannot open the ") + what);
   std::string line;
   long lineNo = 0;
   auto fail = [&](const std::string& problem) -> void {
@@ -126,7 +140,7 @@ DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
       words >> element;
       inVertex = element == "vertex";
       if (inVertex) {
-        words >> count;
+        if (!(words >> count)) fail("the vertex element has no count");
         seenVertex = true;
       } else if (!seenVertex) {
         fail("element " + element + " comes before the vertices");
@@ -146,18 +160,17 @@ DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
   if (!seenVertex) throw FileError(name, 0, "", "no vertex element");
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < props.size(); ++i) index[props[i].name] = i;
-  std::array<std::size_t, 6> col{};
-  const std::array<const char*, 6> required = {"x", "y", "z", "F", "n_plus", "n_minus"};
-  for (std::size_t k = 0; k < required.size(); ++k) {
-    const auto it = index.find(required[k]);
-    if (it == index.end())
-      throw FileError(name, 0, required[k], "missing vertex property (not a density cloud?)");
-    col[k] = it->second;
-  }
+  for (const auto& r : required)
+    if (index.find(r) == index.end())
+      throw FileError(name, 0, r, std::string("missing vertex property (not a ") + what + "?)");
 
-  DensityCloud cloud;
-  std::vector<double> row(props.size());
+  PlyColumns out;
+  out.count = count;
+  std::vector<std::vector<double>*> cols;
+  for (const auto& p : props) cols.push_back(&out.columns[p.name]);
   std::vector<char> record(stride);
+  // Columns grow as the records arrive: a header that claims more vertices than the file holds
+  // costs no memory before the shortfall is found.
   for (std::size_t v = 0; v < count; ++v) {
     if (binary) {
       if (!in.read(record.data(), static_cast<std::streamsize>(stride)))
@@ -165,7 +178,7 @@ DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
             name, 0, "",
             "ends after " + std::to_string(v) + " of " + std::to_string(count) + " vertices");
       for (std::size_t i = 0; i < props.size(); ++i)
-        row[i] = decode(record.data() + props[i].offset, props[i]);
+        cols[i]->push_back(decode(record.data() + props[i].offset, props[i]));
     } else {
       for (std::size_t i = 0; i < props.size(); ++i) {
         std::string token;
@@ -173,17 +186,54 @@ DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
           throw FileError(name, 0, props[i].name, "ends at vertex " + std::to_string(v));
         // strtod reads "nan", which ASCII PLY writers use for undefined values.
         char* end = nullptr;
-        row[i] = std::strtod(token.c_str(), &end);
+        const double value = std::strtod(token.c_str(), &end);
         if (end == token.c_str() || *end)
           throw FileError(name, 0, props[i].name,
                           "'" + token + "' is not a number (vertex " + std::to_string(v) + ")");
+        cols[i]->push_back(value);
       }
     }
-    cloud.points.emplace_back(row[col[0]], row[col[1]], row[col[2]]);
-    cloud.F.push_back(row[col[3]]);
-    cloud.nPlus.push_back(static_cast<int>(row[col[4]]));
-    cloud.nMinus.push_back(static_cast<int>(row[col[5]]));
   }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> positions(const PlyColumns& c) {
+  const auto &x = *c.find("x"), &y = *c.find("y"), &z = *c.find("z");
+  std::vector<Eigen::Vector3d> p(c.count);
+  for (std::size_t i = 0; i < c.count; ++i) p[i] = {x[i], y[i], z[i]};
+  return p;
+}
+
+}  // namespace
+
+DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
+  const PlyColumns c =
+      readPlyVertices(file, "density cloud", {"x", "y", "z", "F", "n_plus", "n_minus"});
+  DensityCloud cloud;
+  cloud.points = positions(c);
+  cloud.F = *c.find("F");
+  for (double v : *c.find("n_plus")) cloud.nPlus.push_back(static_cast<int>(v));
+  for (double v : *c.find("n_minus")) cloud.nMinus.push_back(static_cast<int>(v));
+  // Normals under either of the usual names (ours are nx ny nz).
+  for (const auto& names : {std::array<const char*, 3>{"nx", "ny", "nz"},
+                            std::array<const char*, 3>{"normal_x", "normal_y", "normal_z"}}) {
+    const auto *nx = c.find(names[0]), *ny = c.find(names[1]), *nz = c.find(names[2]);
+    if (!nx || !ny || !nz) continue;
+    cloud.normals.resize(c.count);
+    for (std::size_t i = 0; i < c.count; ++i) cloud.normals[i] = {(*nx)[i], (*ny)[i], (*nz)[i]};
+    break;
+  }
+  return cloud;
+}
+
+EventCloud readEventCloudPly(const std::filesystem::path& file) {
+  const PlyColumns c = readPlyVertices(file, "point cloud", {"x", "y", "z"});
+  EventCloud cloud;
+  cloud.points = positions(c);
+  if (const auto* t = c.find("trial"))
+    for (double v : *t) cloud.trial.push_back(static_cast<int>(v));
+  if (const auto* a = c.find("array"))
+    for (double v : *a) cloud.array.push_back(static_cast<int>(v));
   return cloud;
 }
 

@@ -19,10 +19,19 @@ struct DensityCloud {
   std::vector<Eigen::Vector3d> points;  // model frame
   std::vector<double> F;                // NaN where there was too little evidence
   std::vector<int> nPlus, nMinus;
+  std::vector<Eigen::Vector3d> normals;  // empty when the file has none
+};
+
+// An event cloud PLY (T.ply, A_plus.ply, A_minus.ply: x y z, and trial and array when present).
+struct EventCloud {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> trial, array;  // empty when the file lacks the property
 };
 
 // A density cloud PLY (writeDensityCloud: binary little-endian or ASCII; needs x y z F n_plus
 // n_minus among the vertex properties, any numeric types).
 DensityCloud readDensityCloudPly(const std::filesystem::path& file);
+// Any PLY with x y z vertex properties.
+EventCloud readEventCloudPly(const std::filesystem::path& file);
 
 }  // namespace actuate

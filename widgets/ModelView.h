@@ -1,10 +1,12 @@
 #pragma once
-// A 3D view of a model cloud (and, later, the event clouds and the density colouring).
-// The header carries no VTK: VTK stays inside the implementation.
+// The workbench's 3D view: a Qt widget around the shared Scene (widgets/Scene.h), so that it
+// shows exactly what `actuate-cli render` writes. The header carries no VTK.
 #include <QWidget>
 #include <memory>
+#include <string>
 
 #include "model/Mesh.h"
+#include "widgets/Scene.h"
 
 namespace actuate {
 
@@ -14,13 +16,19 @@ class ModelView : public QWidget {
   explicit ModelView(QWidget* parent = nullptr);
   ~ModelView() override;
 
-  // Shows the cloud (coloured by height, so the shape reads without lighting) and fits the camera.
+  // Shows the model cloud alone (before any density) and fits the camera.
   void setModelCloud(const PointCloud& cloud);
+  // Shows a whole result and fits the camera (iso view).
+  void setContent(SceneContent content);
+  void setStyle(const SceneStyle& style);
+  void setView(const std::string& name);
   void clear();
   void setPointSize(double pixels);
   std::size_t shownPoints() const;
+  Scene& scene();
 
  private:
+  double aspect() const;
   struct Internals;
   std::unique_ptr<Internals> d_;
 };

@@ -1,6 +1,11 @@
 # The actuate-cli commands end to end: each test runs the built executable on a small simulated
 # session and checks the files it writes and the messages it gives. Black-box on purpose: the
 # tests link no Actuate library, so they check the files as another program would read them.
+# render and process --snapshot exist with the scene library only.
+set(render_tests "")
+if(ACTUATE_BUILD_GUI)
+  set(render_tests test_render.cpp)
+endif()
 actuate_add_gtest(test_cli SOURCES CliTestSupport.cpp test_process.cpp test_register.cpp
-  test_evaluate.cpp test_project.cpp test_cli_errors.cpp
+  test_evaluate.cpp test_project.cpp test_cli_errors.cpp ${render_tests}
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)

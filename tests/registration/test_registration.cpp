@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <cstdio>
 #include <filesystem>
 
 #include "io/ModelIO.h"
@@ -218,17 +217,15 @@ TEST(Registration, CoarseToFineIcpRecoversAFarSeedAndPlanesStayFinite) {
   for (bool pointToPlane : {false, true}) {
     RegistrationParams p;
     p.icpPointToPlane = pointToPlane;
-    p.icpIterations = 300; p.icpTransformationEpsilon = 0; p.icpFitnessEpsilon = 0;
     const RegistrationResult r = reg.align(source, p, &seed);
     EXPECT_TRUE(r.converged) << pointToPlane;
-    std::printf("[ figures  ] %s: %.3f deg %.2f mm\n", pointToPlane ? "point-to-plane" : "point-to-point",
-                rotationErrorDeg(r.transform, truth.inverse()), translationError(r.transform, truth.inverse()) * 1000);
-    EXPECT_LT(rotationErrorDeg(r.transform, truth.inverse()), 1.0) << pointToPlane;
-    EXPECT_LT(translationError(r.transform, truth.inverse()), 0.002) << pointToPlane;
+    EXPECT_LT(rotationErrorDeg(r.transform, truth.inverse()), 0.1) << pointToPlane;
+    EXPECT_LT(translationError(r.transform, truth.inverse()), 0.0005) << pointToPlane;
     EXPECT_EQ(r.candidates, 7);  // the seed and six turns of it
   }
-  // C on one face only: point-to-plane cannot fix the slides along it, and leaves them alone
-  // rather than returning NaN (PCL's own point-to-plane step inverts a singular matrix there).
+  // C on one face only: the point-to-plane stages cannot fix the slides along it, and leave
+  // them alone rather than return NaN (PCL's own point-to-plane step inverts a singular
+  // matrix there).
   PointCloud face;
   for (std::size_t i = 0; i < target.size(); ++i)
     if (target.normals[i].z() > 0.5) face.points.push_back(apply(truth, target.points[i]));

@@ -1,0 +1,104 @@
+#pragma once
+// The 3D scene of a result: the model (cloud coloured by F, optional surface), the event clouds
+// T, A+ and A-, the functional point of a simulated session, picked point pairs, a scalar bar and
+// axes. One builder feeds the workbench's view and the offscreen renderer, so a snapshot shows
+// what the user sees.
+//
+// The header carries no VTK (as F3D's public headers): the renderer is handed out as a forward-
+// declared pointer for the view that hosts it. No QWidget either: tests and the CLI render it
+// without Qt.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "model/Camera.h"
+#include "model/Mesh.h"
+#include "model/Registration.h"
+
+class vtkRenderer;
+
+namespace actuate {
+
+enum class SceneLayer { Model, Surface, T, APlus, AMinus, Functional, Peak, Pairs, ScalarBar, Axes, Legend };
+
+// "model", "surface", "T", "A+", "A-", "functional", "peak", "pairs", "scalarbar", "axes",
+// "legend".
+const char* layerName(SceneLayer layer);
+const std::vector<SceneLayer>& allLayers();
+// A comma-separated list of names (case-insensitive; "all" for every layer). Throws Error naming
+// an unknown layer and listing the known ones.
+std::set<SceneLayer> parseLayers(const std::string& list);
+std::set<SceneLayer> defaultLayers();  // everything but the surface and the axes
+
+// What the scene shows, in the model frame (metres).
+struct SceneContent {
+  PointCloud model;                        // P; normals, when present, shade the points
+  std::vector<float> F;                    // per model point, NaN: no evidence; empty: no density
+  std::optional<Mesh> surface;             // the tool's mesh, when the model came from one
+  std::vector<Eigen::Vector3d> T, aPlus, aMinus;
+  std::optional<Eigen::Vector3d> functionalPoint;
+  double functionalRadius = 0;             // the marker's radius; 0: sized from the model
+  std::optional<Eigen::Vector3d> peak;     // the pipeline's estimate of it (DensityPeak)
+  std::vector<PointPair> pairs;            // source and target both in the model frame
+};
+
+enum class SceneBackground { Dark, Light, White };
+
+struct SceneStyle {
+  std::string colorMap = "viridis";        // model/ColorMap names
+  double pointSize = 3.0;                  // model points, pixels
+  double eventPointSize = 9.0;             // T, A+, A-, pixels
+  double surfaceOpacity = 0.35;
+  std::set<SceneLayer> layers = defaultLayers();
+  std::string scalarBarTitle = "P(actuation)";
+  // F values mapped to the ends of the colour map. Unset: 0 to the largest F rounded up to a
+  // tenth, so that a session whose F peaks at 0.4 still shows its hot region; the scalar bar
+  // always labels the range in use. {0, 1} shows F as an absolute probability.
+  std::optional<std::pair<double, double>> range;
+  SceneBackground background = SceneBackground::Dark;
+  // Throws Error for an unknown colour map or sizes that are not positive.
+  void validate() const;
+};
+
+class Scene {
+ public:
+  Scene();
+  ~Scene();
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  // Replaces what is shown. Throws Error when F's size differs from the model's, or a point is not
+  // finite. The camera is kept (call resetCamera to fit the new content).
+  void setContent(SceneContent content);
+  // Colours, sizes and visibility; cheap (no geometry is rebuilt unless the colour map changed).
+  void setStyle(const SceneStyle& style);
+  const SceneContent& content() const;
+  const SceneStyle& style() const;
+
+  // What the visible layers span (the model, events, marker and pairs); empty when nothing is.
+  Eigen::AlignedBox3d bounds() const;
+  // A named view (model/Camera.h) fitted to bounds() for a viewport of `aspect`.
+  void resetCamera(const std::string& view = "iso", double aspect = 4.0 / 3.0);
+  void setCamera(const CameraSpec& camera);
+  CameraSpec camera() const;
+
+  // Number of points drawn per layer (0 for hidden or empty layers): what a test can check
+  // without reading pixels.
+  std::size_t shownPoints(SceneLayer layer) const;
+  // The F range the colours span now (SceneStyle::range, or the automatic one).
+  std::pair<double, double> colorRange() const;
+
+  // For the view or the offscreen window that renders the scene. A renderer belongs to one
+  // render window at a time.
+  vtkRenderer* renderer() const;
+
+ private:
+  struct Internals;
+  std::unique_ptr<Internals> d_;
+};
+
+}  // namespace actuate
