@@ -20,9 +20,13 @@ install(TARGETS actuate-cli RUNTIME DESTINATION bin)
 
 if(ACTUATE_BUILD_GUI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent)
-  add_executable(actuate gui_main.cpp MainWindow.cpp)
-  target_link_libraries(actuate PRIVATE actuate_widgets actuate_app_common Qt5::Concurrent
-    actuate_warnings)
-  set_target_properties(actuate PROPERTIES AUTOMOC ON)
+  # The window, the document and its commands as a library, so that widget tests drive the
+  # real window; the executable adds only main().
+  add_library(actuate_gui STATIC MainWindow.cpp Document.cpp Commands.cpp)
+  target_link_libraries(actuate_gui PUBLIC actuate_widgets actuate_app_common Qt5::Concurrent
+    PRIVATE actuate_warnings)
+  set_target_properties(actuate_gui PROPERTIES AUTOMOC ON)
+  add_executable(actuate gui_main.cpp)
+  target_link_libraries(actuate PRIVATE actuate_gui actuate_warnings)
   install(TARGETS actuate RUNTIME DESTINATION bin)
 endif()

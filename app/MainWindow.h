@@ -1,20 +1,35 @@
 #pragma once
+// The workbench window: the 3D view in the middle, docks around it (session and trials,
+// parameters, registration), menus for files, export, editing and views. Wiring only: the
+// document (app/Document.h) holds the state and runs the work; views show it.
 #include <QMainWindow>
+#include <Eigen/Core>
 #include <QString>
 #include <memory>
+#include <optional>
+#include <vector>
 
 #include "model/Mesh.h"
 #include "model/Session.h"
 
-class QTableWidget;
 class QLabel;
-class QAction;
+class QLineEdit;
+class QProgressBar;
+class QPushButton;
+class QSortFilterProxyModel;
+class QStandardItemModel;
+class QTableView;
+class QTableWidget;
+class QDoubleSpinBox;
+class QMenu;
 
 namespace actuate {
 
+class Document;
 class ModelView;
+class ParametersPanel;
+struct Project;
 
-// The workbench window: a session panel (facts and trials) and the 3D view of the tool model.
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
@@ -26,32 +41,81 @@ class MainWindow : public QMainWindow {
   void openSession(const QString& folder);
   // Simulates the built-in drill demo (once, into the cache folder) and opens it.
   void openDemo();
+  // A project: its session, model, parameters and seed. Errors as for sessions.
+  void openProject(const QString& file);
+  // Atomic; returns false (after a dialog when interactive) on failure.
+  bool saveProject(const QString& file);
   bool isLoading() const { return loading_; }
-  // Off for scripted runs: errors go to loadFailed only, with no modal dialog.
+  // Off for scripted runs and tests: errors go to loadFailed only, with no modal dialog.
   void setInteractive(bool on) { interactive_ = on; }
+
+  Document* document() const { return doc_; }
+  ModelView* view() const { return view_; }
+  ParametersPanel* parameters() const { return params_; }
+  QTableView* trialTable() const { return trials_; }
+  // Source rows of the trial table that are selected (trial indices).
+  std::vector<int> selectedTrials() const;
+  void selectTrial(int trial);
 
  signals:
   void sessionLoaded(const QString& folder);
   void loadFailed(const QString& message);
 
- private:
-  struct Loaded {
-    Session session;
-    PointCloud modelCloud;
-    QString folder;
-    QString modelNote;
-  };
-  void chooseSession();
-  void display(const Loaded& loaded);
-  void fillSummary(const Loaded& loaded);
-  void fillTrials(const Session& session);
+ protected:
+  void closeEvent(QCloseEvent* event) override;
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
 
+ private:
+  struct Loaded;
+  void buildMenus();
+  QWidget* buildSessionPanel();
+  QWidget* buildRegistrationPanel();
+  void chooseSession();
+  void chooseProject();
+  bool saveProjectAs();
+  void display(const Loaded& loaded);
+  void fillSummary();
+  void fillTrials();
+  void refreshScene(bool fitCamera);
+  void refreshSelection();
+  void refreshRegistration();
+  void refreshPairs();
+  void onViewClicked(double x, double y);
+  void showError(const QString& title, const QString& message);
+  void addRecent(const QString& key, const QString& path);
+  void rebuildRecentMenu();
+  bool maybeSave();
+  void exportDensity();
+  void exportClouds();
+  void exportTransform();
+  void exportEvents();
+  void exportSnapshot();
+  void applyNudge();
+
+  Document* doc_ = nullptr;
   ModelView* view_ = nullptr;
+  ParametersPanel* params_ = nullptr;
   QLabel* summary_ = nullptr;
-  QTableWidget* trials_ = nullptr;
-  std::unique_ptr<Loaded> current_;
+  QLineEdit* filter_ = nullptr;
+  QStandardItemModel* trialModel_ = nullptr;
+  QSortFilterProxyModel* trialProxy_ = nullptr;
+  QTableView* trials_ = nullptr;
+  QLabel* registrationReport_ = nullptr;
+  QTableWidget* pairs_ = nullptr;
+  QPushButton* pickPair_ = nullptr;
+  QDoubleSpinBox* nudge_[6] = {};
+  QProgressBar* progress_ = nullptr;
+  QPushButton* stop_ = nullptr;
+  QMenu* recentMenu_ = nullptr;
+  std::unique_ptr<Project> pendingProject_;  // applied once its session has loaded
+  QString projectFile_;
+  // Pair picking: a click on an event point, then a click on the model.
+  bool picking_ = false;
+  std::optional<Eigen::Vector3d> pickedSource_;  // robot frame
   bool loading_ = false;
   bool interactive_ = true;
+  bool sceneFitted_ = false;
 };
 
 }  // namespace actuate

@@ -12,7 +12,14 @@ echo "== inspecting it"
 "$cli" inspect "$out/session"
 echo "== the whole pipeline: detection, registration onto the model, density"
 rm -rf "$out/result"
-"$cli" process "$out/session" --out "$out/result"
+# The snapshot renders through X (Debian's VTK): without a display, under Xvfb.
+if [ -n "${DISPLAY:-}" ]; then
+  "$cli" process "$out/session" --out "$out/result" --snapshot "$out/snapshot.png"
+else
+  xvfb-run -a -s "-screen 0 1280x1024x24" \
+    "$cli" process "$out/session" --out "$out/result" --snapshot "$out/snapshot.png"
+fi
 echo "== compared with the simulator's ground truth"
 "$cli" evaluate "$out/result"
 echo "== results in $out/result (density.ply/.pcd, T/A_plus/A_minus.ply, events.csv, transform.json, report.json)"
+echo "== snapshot of the density on the model: $out/snapshot.png"

@@ -18,7 +18,8 @@ class ModelView : public QWidget {
 
   // Shows the model cloud alone (before any density) and fits the camera.
   void setModelCloud(const PointCloud& cloud);
-  // Shows a whole result and fits the camera (iso view).
+  // Shows a whole result and fits the camera (iso view). To keep the camera, change
+  // scene() and call render().
   void setContent(SceneContent content);
   void setStyle(const SceneStyle& style);
   void setView(const std::string& name);
@@ -26,6 +27,18 @@ class ModelView : public QWidget {
   void setPointSize(double pixels);
   std::size_t shownPoints() const;
   Scene& scene();
+  // Redraws after the scene was changed directly (through scene()).
+  void render();
+  // The view as it is now (content, style, camera), rendered offscreen at width x height and
+  // written as PNG. Throws Error / FileError.
+  void saveSnapshot(const QString& file, int width, int height);
+
+ signals:
+  // A click (press and release without a drag) at VTK display coordinates (origin bottom left).
+  void clicked(double x, double y);
+
+ protected:
+  bool eventFilter(QObject* watched, QEvent* event) override;
 
  private:
   double aspect() const;

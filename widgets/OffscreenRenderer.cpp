@@ -107,7 +107,9 @@ void OffscreenRenderer::renderFrame(Scene& scene) {
   vtkRenderer* renderer = scene.renderer();
   if (!d_->window->HasRenderer(renderer)) {
     d_->window->GetRenderers()->RemoveAllItems();
+    d_->window->SetNumberOfLayers(2);
     d_->window->AddRenderer(renderer);
+    d_->window->AddRenderer(scene.overlay());
   }
   renderer->ResetCameraClippingRange();
   d_->window->Render();

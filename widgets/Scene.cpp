@@ -3,11 +3,13 @@
 #include <vtkActor.h>
 #include <vtkAxesActor.h>
 #include <vtkCamera.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCaptionActor2D.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkLegendBoxActor.h>
+#include <vtkMatrix4x4.h>
 #include <vtkLookupTable.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -169,11 +171,14 @@ struct Scene::Internals {
   SceneContent content;
   SceneStyle style;
   Ptr<vtkRenderer> renderer = Ptr<vtkRenderer>::New();
+  Ptr<vtkRenderer> overlay = Ptr<vtkRenderer>::New();
   Ptr<vtkPolyData> modelPoly;
   Ptr<vtkActor> model, surface, t, aPlus, aMinus, functional, peak, pairs;
   Ptr<vtkScalarBarActor> scalarBar;
   Ptr<vtkAxesActor> axes;
   Ptr<vtkLegendBoxActor> legend;
+  Ptr<vtkActor> selection;
+  std::vector<Eigen::Vector3d> selectionPoints;
   Ptr<vtkLookupTable> lut = Ptr<vtkLookupTable>::New();
   std::string coloredWith;  // colour map and range of the model's current colours
   std::pair<double, double> coloredRange{0, 0};
@@ -190,10 +195,12 @@ struct Scene::Internals {
 
   void clearActors() {
     renderer->RemoveAllViewProps();
+    overlay->RemoveAllViewProps();
     model = surface = t = aPlus = aMinus = functional = peak = pairs = nullptr;
     scalarBar = nullptr;
     axes = nullptr;
     legend = nullptr;
+    selection = nullptr;
     modelPoly = nullptr;
   }
 
@@ -348,7 +355,7 @@ struct Scene::Internals {
     scalarBar->GetTitleTextProperty()->SetFontSize(15);
     scalarBar->GetLabelTextProperty()->SetFontSize(14);
     scalarBar->GetAnnotationTextProperty()->SetFontSize(14);
-    renderer->AddViewProp(scalarBar);
+    overlay->AddViewProp(scalarBar);
     axes = Ptr<vtkAxesActor>::New();
     const Eigen::AlignedBox3d box = c.model.bounds();
     const double length = 0.25 * modelSize();
@@ -364,7 +371,38 @@ struct Scene::Internals {
       cap->GetTextActor()->SetTextScaleModeToNone();
     }
     renderer->AddActor(axes);
+    buildSelection();
     applyStyle();
+  }
+
+  // Yellow rings round the selected events: wireframe spheres, sized from the model.
+  void buildSelection() {
+    if (selection) renderer->RemoveActor(selection);
+    selection = nullptr;
+    if (selectionPoints.empty()) return;
+    auto poly = pointsPolyData(selectionPoints);
+    selection = actorFor(poly);
+    selection->GetProperty()->SetColor(1.0, 0.9, 0.1);
+    selection->GetProperty()->SetRenderPointsAsSpheres(true);
+    selection->GetProperty()->SetPointSize(static_cast<float>(style.eventPointSize * 1.9));
+    selection->GetProperty()->SetOpacity(0.55);
+    selection->GetProperty()->SetLighting(false);
+    renderer->AddActor(selection);
+  }
+
+  // The legend keeps about 20 pixels an entry whatever the viewport's size (VTK would scale
+  // its text with the viewport): placed again before every render.
+  std::size_t legendEntries = 0;
+  void placeLegend() {
+    if (!legend) return;
+    const int* size = renderer->GetSize();
+    const double h = size[1] > 0 ? size[1] : 600.0, w = size[0] > 0 ? size[0] : 800.0;
+    const double entryH = std::clamp(0.033 * h, 14.0, 22.0) / h;
+    const double width = std::min(0.5, 15.0 * std::clamp(0.033 * h, 14.0, 22.0) / w);
+    legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    legend->GetPositionCoordinate()->SetValue(0.01, 0.985 - entryH * legendEntries);
+    legend->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
+    legend->GetPosition2Coordinate()->SetValue(width, entryH * legendEntries);
   }
 
   const double* peakColor() const {
@@ -379,7 +417,7 @@ struct Scene::Internals {
       SceneLayer layer;
     };
     std::vector<Entry> entries;
-    if (legend) renderer->RemoveViewProp(legend);
+    if (legend) overlay->RemoveViewProp(legend);
     legend = nullptr;
     if (!style.layers.count(SceneLayer::Legend)) return;
     auto add = [&](const std::string& text, const double* c, SceneLayer layer) {
@@ -413,17 +451,23 @@ struct Scene::Internals {
       legend->SetEntry(static_cast<int>(i), symbol->GetOutput(), entries[i].text.c_str(),
                        entries[i].color);
     }
-    legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    legend->GetPositionCoordinate()->SetValue(0.01, 0.985 - 0.033 * entries.size());
-    legend->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
-    legend->GetPosition2Coordinate()->SetValue(0.36, 0.033 * entries.size());
+    legendEntries = entries.size();
+    placeLegend();
     legend->BorderOff();
+    // A backdrop: the entries are written in their own colours, which the cloud behind them
+    // may share (the no-evidence grey over grey points).
+    legend->UseBackgroundOn();
+    legend->SetBackgroundOpacity(0.75);
+    if (style.background == SceneBackground::Dark)
+      legend->SetBackgroundColor(0.08, 0.09, 0.10);
+    else
+      legend->SetBackgroundColor(1.0, 1.0, 1.0);
     legend->SetPadding(4);
     legend->GetEntryTextProperty()->SetFontFamilyToArial();
     legend->GetEntryTextProperty()->SetShadow(false);
     legend->GetEntryTextProperty()->SetFontSize(14);
     legend->ScalarVisibilityOff();
-    renderer->AddViewProp(legend);
+    overlay->AddViewProp(legend);
   }
 
   void applyStyle() {
@@ -490,6 +534,15 @@ struct Scene::Internals {
 
 Scene::Scene() : d_(std::make_unique<Internals>()) {
   d_->renderer->SetUseFXAA(false);  // deterministic pixels: no post-process smoothing
+  d_->overlay->SetLayer(1);
+  d_->overlay->InteractiveOff();
+  d_->overlay->SetUseFXAA(false);
+  auto place = vtkSmartPointer<vtkCallbackCommand>::New();
+  place->SetClientData(d_.get());
+  place->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
+    static_cast<Internals*>(data)->placeLegend();
+  });
+  d_->renderer->AddObserver(vtkCommand::StartEvent, place);
   d_->applyStyle();
 }
 
@@ -590,6 +643,73 @@ std::size_t Scene::shownPoints(SceneLayer layer) const {
 
 std::pair<double, double> Scene::colorRange() const { return d_->range(); }
 
+void Scene::setSelection(const std::vector<Eigen::Vector3d>& points) {
+  checkFinite(points, "selected");
+  d_->selectionPoints = points;
+  d_->buildSelection();
+}
+
+std::size_t Scene::selectionSize() const { return d_->selectionPoints.size(); }
+
+std::optional<Scene::Pick> Scene::pickEvent(double x, double y, double tolerance) const {
+  vtkRenderer* ren = d_->renderer;
+  if (!ren->GetRenderWindow()) return std::nullopt;
+  std::optional<Pick> best;
+  double bestDistance = tolerance * tolerance, bestDepth = 2.0;
+  const std::pair<SceneLayer, const std::vector<Eigen::Vector3d>*> layers[] = {
+      {SceneLayer::T, &d_->content.T},
+      {SceneLayer::APlus, &d_->content.aPlus},
+      {SceneLayer::AMinus, &d_->content.aMinus}};
+  for (const auto& [layer, points] : layers) {
+    if (!d_->style.layers.count(layer)) continue;
+    for (std::size_t i = 0; i < points->size(); ++i) {
+      const Eigen::Vector3d& p = (*points)[i];
+      ren->SetWorldPoint(p.x(), p.y(), p.z(), 1.0);
+      ren->WorldToDisplay();
+      double d[3];
+      ren->GetDisplayPoint(d);
+      const double dist = (d[0] - x) * (d[0] - x) + (d[1] - y) * (d[1] - y);
+      // The nearest on screen; among points on the same pixel, the one in front.
+      if (dist < bestDistance - 1e-9 || (std::abs(dist - bestDistance) <= 1e-9 && d[2] < bestDepth)) {
+        bestDistance = dist;
+        bestDepth = d[2];
+        best = Pick{layer, i};
+      }
+    }
+  }
+  return best;
+}
+
+std::optional<std::size_t> Scene::pickModel(double x, double y, double tolerance) const {
+  vtkRenderer* ren = d_->renderer;
+  if (!ren->GetRenderWindow() || !d_->style.layers.count(SceneLayer::Model)) return std::nullopt;
+  // One matrix for all points: world -> normalised device coordinates -> display.
+  vtkCamera* cam = ren->GetActiveCamera();
+  const double aspect = ren->GetTiledAspectRatio();
+  vtkMatrix4x4* m = cam->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+  int* size = ren->GetSize();
+  int* origin = ren->GetOrigin();
+  std::optional<std::size_t> best;
+  double bestDepth = 2.0;
+  const auto& pts = d_->content.model.points;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d& p = pts[i];
+    double v[4] = {p.x(), p.y(), p.z(), 1.0}, out[4];
+    m->MultiplyPoint(v, out);
+    if (out[3] <= 0) continue;
+    const double nx = out[0] / out[3], ny = out[1] / out[3], nz = out[2] / out[3];
+    const double dx = origin[0] + (nx + 1) * 0.5 * size[0] - x;
+    const double dy = origin[1] + (ny + 1) * 0.5 * size[1] - y;
+    if (dx * dx + dy * dy > tolerance * tolerance) continue;
+    if (nz < bestDepth) {
+      bestDepth = nz;
+      best = i;
+    }
+  }
+  return best;
+}
+
 vtkRenderer* Scene::renderer() const { return d_->renderer; }
+vtkRenderer* Scene::overlay() const { return d_->overlay; }
 
 }  // namespace actuate

@@ -92,9 +92,28 @@ class Scene {
   // The F range the colours span now (SceneStyle::range, or the automatic one).
   std::pair<double, double> colorRange() const;
 
+  // Points drawn highlighted over the rest (the selected trial's events); cheap to change.
+  void setSelection(const std::vector<Eigen::Vector3d>& points);
+  std::size_t selectionSize() const;
+
+  // The visible event point (T, A+, A-) nearest to display pixel (x, y) (VTK display
+  // coordinates: origin at the bottom left) within `tolerance` pixels, if any. Needs the scene
+  // to have been rendered once (the viewport size comes from the window).
+  struct Pick {
+    SceneLayer layer;
+    std::size_t index;  // into SceneContent::T, aPlus or aMinus
+  };
+  std::optional<Pick> pickEvent(double x, double y, double tolerance = 8.0) const;
+  // The visible model point under (x, y): among those within `tolerance` pixels, the one
+  // nearest the camera. Returns its index into SceneContent::model.
+  std::optional<std::size_t> pickModel(double x, double y, double tolerance = 4.0) const;
+
   // For the view or the offscreen window that renders the scene. A renderer belongs to one
   // render window at a time.
   vtkRenderer* renderer() const;
+  // The legend and the scalar bar, in a second layer drawn over the first (in one renderer,
+  // points drawn after them can cover them). Its window needs two layers.
+  vtkRenderer* overlay() const;
 
  private:
   struct Internals;

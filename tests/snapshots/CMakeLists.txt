@@ -311,3 +311,17 @@ actuate_add_snapshot_test(NAME reject-point-size FIXTURE drill BASELINE drill-is
   ARGS ${drill} --view iso --point-size 5)
 actuate_add_snapshot_test(NAME reject-no-events FIXTURE drill BASELINE drill-iso WILL_FAIL
   ARGS ${drill} --view iso --layers model,functional,scalarbar,legend)
+
+# The whole workbench window on the demo (actuate --demo --screenshot), against its baseline with
+# a loose threshold: fonts and widget styles may move a pixel; the layout and the scene may not.
+if(ACTUATE_SNAPSHOT_CAN_RENDER AND TARGET actuate)
+  set(out ${ACTUATE_SNAPSHOT_OUTPUT_DIR}/main-window-demo.png)
+  add_test(NAME snapshot.main-window-demo COMMAND $<TARGET_FILE:snapshot_check>
+    --name main-window-demo --baseline ${ACTUATE_SNAPSHOT_BASELINE_DIR}/main-window-demo.png
+    --output ${out} --threshold 0.90 --tile-threshold 0.30
+    -- $<TARGET_FILE:actuate> --demo --size 1600x1000 --screenshot ${out})
+  set_tests_properties(snapshot.main-window-demo PROPERTIES LABELS "snapshot;gui;xvfb" TIMEOUT 300
+    ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/gui-config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/gui-cache")
+  file(APPEND ${ACTUATE_SNAPSHOT_MANIFEST}
+    "main-window-demo\t${out}\t${ACTUATE_SNAPSHOT_BASELINE_DIR}/main-window-demo.png\n")
+endif()

@@ -79,9 +79,9 @@ for name in "${selected[@]}"; do
     continue
   fi
   if [ -n "${written[$baseline]+set}" ]; then
+    # Tests sharing a baseline (drill-camera-file and drill-iso): the first one writes it.
     echo "update-baselines.sh: $name: skipped; $baseline was just written from" \
       "${written[$baseline]}" >&2
-    status=1
     continue
   fi
   mkdir -p "$(dirname "$baseline")"

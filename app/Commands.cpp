@@ -1,0 +1,35 @@
+#include "app/Commands.h"
+
+#include "app/Document.h"
+
+namespace actuate {
+
+ChangeParameters::ChangeParameters(Document* doc, PipelineParams before, PipelineParams after,
+                                   const QString& what, int mergeId)
+    : QUndoCommand("Change " + what), doc_(doc), before_(std::move(before)),
+      after_(std::move(after)), mergeId_(mergeId) {}
+
+void ChangeParameters::undo() { doc_->applyParams(before_); }
+void ChangeParameters::redo() { doc_->applyParams(after_); }
+
+bool ChangeParameters::mergeWith(const QUndoCommand* other) {
+  if (mergeId_ < 0 || other->id() != mergeId_) return false;
+  after_ = static_cast<const ChangeParameters*>(other)->after_;
+  return true;
+}
+
+SetTransform::SetTransform(Document* doc, const Eigen::Matrix4d& before,
+                           const Eigen::Matrix4d& after, const QString& what)
+    : QUndoCommand(what), doc_(doc), before_(before), after_(after) {}
+
+void SetTransform::undo() { doc_->applyTransform(before_); }
+void SetTransform::redo() { doc_->applyTransform(after_); }
+
+ChangePointPairs::ChangePointPairs(Document* doc, std::vector<PointPair> before,
+                                   std::vector<PointPair> after, const QString& what)
+    : QUndoCommand(what), doc_(doc), before_(std::move(before)), after_(std::move(after)) {}
+
+void ChangePointPairs::undo() { doc_->applyPairs(before_); }
+void ChangePointPairs::redo() { doc_->applyPairs(after_); }
+
+}  // namespace actuate

@@ -1,0 +1,55 @@
+#pragma once
+// Undoable edits of a Document, one command per kind of edit (verb + noun, as Tiled's).
+// Consecutive changes of one parameter (a slider drag, a spin box held down) merge into one
+// command through their merge id, so one Undo takes the whole drag back.
+#include <QUndoCommand>
+#include <Eigen/Core>
+#include <vector>
+
+#include "model/Pipeline.h"
+
+namespace actuate {
+
+class Document;
+
+class ChangeParameters : public QUndoCommand {
+ public:
+  // mergeId < 0: never merges.
+  ChangeParameters(Document* doc, PipelineParams before, PipelineParams after, const QString& what,
+                   int mergeId);
+  void undo() override;
+  void redo() override;
+  int id() const override { return mergeId_; }
+  bool mergeWith(const QUndoCommand* other) override;
+
+ private:
+  Document* doc_;
+  PipelineParams before_, after_;
+  int mergeId_;
+};
+
+class SetTransform : public QUndoCommand {
+ public:
+  SetTransform(Document* doc, const Eigen::Matrix4d& before, const Eigen::Matrix4d& after,
+               const QString& what);
+  void undo() override;
+  void redo() override;
+
+ private:
+  Document* doc_;
+  Eigen::Matrix4d before_, after_;
+};
+
+class ChangePointPairs : public QUndoCommand {
+ public:
+  ChangePointPairs(Document* doc, std::vector<PointPair> before, std::vector<PointPair> after,
+                   const QString& what);
+  void undo() override;
+  void redo() override;
+
+ private:
+  Document* doc_;
+  std::vector<PointPair> before_, after_;
+};
+
+}  // namespace actuate

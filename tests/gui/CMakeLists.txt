@@ -1,0 +1,14 @@
+# The workbench window end to end (QVTKOpenGLNativeWidget needs X: the suite runs under
+# xvfb-run), and a screenshot of the whole window on the demo against a baseline.
+if(ACTUATE_BUILD_GUI)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+  add_executable(test_gui test_main_window.cpp)
+  target_link_libraries(test_gui PRIVATE actuate_gui GTest::gtest Qt5::Test actuate_warnings)
+  target_compile_definitions(test_gui PRIVATE
+    ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+  # One process for all cases: a QApplication per process, and the session simulated once.
+  add_test(NAME gui.main_window COMMAND test_gui)
+  set_tests_properties(gui.main_window PROPERTIES LABELS "gui;xvfb" TIMEOUT 300
+    ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
+
+endif()

@@ -1,0 +1,250 @@
+// The workbench window driven as a user would: open a session, move a detection parameter,
+// select trials, pick points, fit from pairs, undo; a bad session leaves the open one alone.
+#include <gtest/gtest.h>
+
+#include <QApplication>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QSignalSpy>
+#include <QSortFilterProxyModel>
+#include <QStandardPaths>
+#include <QTableView>
+#include <QUndoStack>
+#include <QVTKOpenGLNativeWidget.h>
+#include <vtkRenderer.h>
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "app/DemoSession.h"
+#include "app/Document.h"
+#include "app/MainWindow.h"
+#include "io/ProjectFile.h"
+#include "model/Error.h"
+#include "model/Registration.h"
+#include "widgets/ModelView.h"
+#include "widgets/ParametersPanel.h"
+#include "widgets/Scene.h"
+
+namespace actuate {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path workDir() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::path(ACTUATE_TEST_WORK_DIR) / ("gui-" + std::to_string(getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+// A 24-trial drill session, simulated once per process.
+const fs::path& sessionFolder() {
+  static const fs::path folder = [] {
+    SimulatorParams p;
+    p.trials = 24;
+    p.seed = 4;
+    const fs::path f = workDir() / "drill";
+    writeSimulatedSession(makeDrill(), p, f);
+    return f;
+  }();
+  return folder;
+}
+
+bool waitFor(const std::function<bool()>& done, int ms = 60000) {
+  QElapsedTimer t;
+  t.start();
+  while (!done()) {
+    if (t.elapsed() > ms) return false;
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+  }
+  return true;
+}
+
+// Opens the session and waits until detection, registration and density have run.
+void openAndWait(MainWindow& w, const fs::path& folder) {
+  QSignalSpy loaded(&w, &MainWindow::sessionLoaded);
+  w.openSession(QString::fromStdString(folder.string()));
+  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << "session did not load";
+  ASSERT_TRUE(waitFor([&] { return !w.document()->busy() && w.document()->density(); }))
+      << "pipeline did not finish";
+}
+
+int tableCount(MainWindow& w, int column, const QString& value) {
+  const auto* model = w.trialTable()->model();
+  int n = 0;
+  for (int r = 0; r < model->rowCount(); ++r)
+    n += model->index(r, column).data().toString() == value ? 1 : 0;
+  return n;
+}
+
+class MainWindowTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    window = std::make_unique<MainWindow>();
+    window->setInteractive(false);
+    window->resize(1200, 800);
+    window->show();
+    openAndWait(*window, sessionFolder());
+  }
+  std::unique_ptr<MainWindow> window;
+};
+
+TEST_F(MainWindowTest, LoadingFillsTheTrialTableFromTheDetection) {
+  const DetectionResult* d = window->document()->detection();
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(window->trialTable()->model()->rowCount(), 24);
+  int actuated = 0;
+  for (const auto& t : d->trials) actuated += t.actuated ? 1 : 0;
+  EXPECT_EQ(tableCount(*window, 2, "yes"), actuated);
+  EXPECT_EQ(tableCount(*window, 2, "no"), 24 - actuated);
+  EXPECT_EQ(tableCount(*window, 4, "A+"), static_cast<int>(d->clouds.positive.size()));
+  // Registered automatically on load: the transform is no longer the identity.
+  ASSERT_NE(window->document()->registration(), nullptr);
+  EXPECT_FALSE(window->document()->transform().isIdentity());
+  EXPECT_EQ(window->view()->shownPoints(), window->document()->modelCloud().size());
+}
+
+TEST_F(MainWindowTest, MovingTheAudioSigmaRedetectsAndUndoRestores) {
+  const std::size_t before = window->document()->detection()->clouds.positive.size();
+  ASSERT_GT(before, 0u);
+  auto* sigma = qobject_cast<QDoubleSpinBox*>(window->parameters()->editor("Audio sigma"));
+  ASSERT_NE(sigma, nullptr);
+  const Eigen::Matrix4d transform = window->document()->transform();
+  sigma->setValue(9.9);  // far above what the tool's sound reaches in most trials
+  ASSERT_TRUE(waitFor([&] {
+    return !window->document()->busy() && window->document()->params().detection.audio.sigma == 9.9;
+  }));
+  const std::size_t after = window->document()->detection()->clouds.positive.size();
+  EXPECT_LT(after, before);
+  EXPECT_EQ(tableCount(*window, 2, "yes"), static_cast<int>(after));
+  // A threshold change keeps the registration's transform (it waits for a request).
+  EXPECT_TRUE(window->document()->transform().isApprox(transform));
+  window->document()->undoStack()->undo();
+  ASSERT_TRUE(waitFor([&] { return !window->document()->busy(); }));
+  EXPECT_DOUBLE_EQ(window->document()->params().detection.audio.sigma, 2.5);
+  EXPECT_DOUBLE_EQ(sigma->value(), 2.5);
+  EXPECT_EQ(window->document()->detection()->clouds.positive.size(), before);
+}
+
+TEST_F(MainWindowTest, SelectingATrialSelectsItsPointsAndClickingAPointSelectsItsTrial) {
+  const DetectionResult* d = window->document()->detection();
+  const int trial = d->clouds.tactile.at(5).trial;
+  std::size_t expected = 0;
+  for (const auto* cloud : {&d->clouds.tactile, &d->clouds.positive, &d->clouds.negative})
+    for (const auto& p : *cloud) expected += p.trial == trial ? 1 : 0;
+  window->selectTrial(trial);
+  EXPECT_EQ(window->selectedTrials(), std::vector<int>{trial});
+  EXPECT_EQ(window->view()->scene().selectionSize(), expected);
+
+  // Click (in display coordinates) on a T point of another trial: its trial gets selected.
+  const CloudPoint* target = nullptr;
+  for (const auto& p : d->clouds.tactile)
+    if (p.trial != trial) target = &p;
+  ASSERT_NE(target, nullptr);
+  window->view()->render();
+  const Eigen::Vector3d at = (window->document()->transform() * target->position.homogeneous()).head<3>();
+  vtkRenderer* ren = window->view()->scene().renderer();
+  ren->SetWorldPoint(at.x(), at.y(), at.z(), 1.0);
+  ren->WorldToDisplay();
+  double xy[3];
+  ren->GetDisplayPoint(xy);
+  const auto pick = window->view()->scene().pickEvent(xy[0], xy[1]);
+  ASSERT_TRUE(pick.has_value());
+  emit window->view()->clicked(xy[0], xy[1]);
+  // The picked point may be another one on the same pixel; its trial is what gets selected.
+  const auto& cloud = pick->layer == SceneLayer::T ? d->clouds.tactile
+                      : pick->layer == SceneLayer::APlus ? d->clouds.positive : d->clouds.negative;
+  EXPECT_EQ(window->selectedTrials(), std::vector<int>{cloud[pick->index].trial});
+}
+
+TEST_F(MainWindowTest, FitFromThreePairsGivesTheTransformAndUndoRestoresThePrevious) {
+  Document* doc = window->document();
+  const Eigen::Matrix4d registered = doc->transform();
+  Eigen::Affine3d g = Eigen::Translation3d(0.1, -0.2, 0.05) *
+                      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  const Eigen::Vector3d s[3] = {{0.5, 0.1, 0.2}, {0.6, 0.1, 0.25}, {0.55, 0.2, 0.3}};
+  for (const auto& p : s) doc->addPair({p, g * p});
+  ASSERT_EQ(doc->pairs().size(), 3u);
+  const PairFit fit = doc->fitFromPairs();
+  EXPECT_LT(fit.rmse, 1e-9);
+  EXPECT_TRUE(doc->transform().isApprox(g.matrix(), 1e-9)) << doc->transform();
+  EXPECT_TRUE(doc->isModified());
+  doc->undoStack()->undo();  // the fit
+  EXPECT_TRUE(doc->transform().isApprox(registered, 1e-12));
+  doc->undoStack()->undo();  // the third pair
+  EXPECT_EQ(doc->pairs().size(), 2u);
+  doc->undoStack()->redo();
+  EXPECT_EQ(doc->pairs().size(), 3u);
+}
+
+TEST_F(MainWindowTest, DegeneratePairsAreRefusedAndChangeNothing) {
+  Document* doc = window->document();
+  const Eigen::Matrix4d before = doc->transform();
+  for (double t : {0.0, 0.1, 0.2}) doc->addPair({Eigen::Vector3d(t, 0, 0), Eigen::Vector3d(0, t, 0)});
+  try {
+    doc->fitFromPairs();
+    FAIL() << "collinear pairs were fitted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lie on one line"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(doc->transform().isApprox(before));
+}
+
+TEST_F(MainWindowTest, ABadSessionShowsAnErrorAndLeavesTheOpenOneIntact) {
+  const fs::path bad = workDir() / "bad";
+  fs::remove_all(bad);
+  fs::copy(sessionFolder(), bad, fs::copy_options::recursive);
+  std::ofstream(bad / "session.json") << "{ \"format\": ";
+  QSignalSpy failed(window.get(), &MainWindow::loadFailed);
+  const QString folderBefore = window->document()->folder();
+  const std::size_t pointsBefore = window->document()->detection()->clouds.tactile.size();
+  window->openSession(QString::fromStdString(bad.string()));
+  ASSERT_TRUE(waitFor([&] { return failed.count() > 0; }));
+  const QString message = failed.at(0).at(0).toString();
+  EXPECT_TRUE(message.contains("session.json")) << message.toStdString();
+  EXPECT_EQ(window->document()->folder(), folderBefore);
+  EXPECT_EQ(window->document()->detection()->clouds.tactile.size(), pointsBefore);
+  EXPECT_EQ(window->trialTable()->model()->rowCount(), 24);
+}
+
+TEST_F(MainWindowTest, AProjectSavesAndReopensParametersAndTransform) {
+  Document* doc = window->document();
+  PipelineParams p = doc->params();
+  p.density.radius = 0.045;
+  doc->setParams(p, "Radius d m");
+  ASSERT_TRUE(waitFor([&] { return !doc->busy(); }));
+  const Eigen::Matrix4d transform = doc->transform();
+  const fs::path file = workDir() / "p.actuate.json";
+  ASSERT_TRUE(window->saveProject(QString::fromStdString(file.string())));
+  EXPECT_FALSE(doc->isModified());
+
+  MainWindow other;
+  other.setInteractive(false);
+  QSignalSpy loaded(&other, &MainWindow::sessionLoaded);
+  other.openProject(QString::fromStdString(file.string()));
+  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }));
+  ASSERT_TRUE(waitFor([&] { return !other.document()->busy() && other.document()->density(); }));
+  EXPECT_DOUBLE_EQ(other.document()->params().density.radius, 0.045);
+  // The saved transform is the seed: no automatic registration replaces it.
+  // As saved: the file holds the rotation made exactly orthonormal (ICP's is so within 1e-6).
+  EXPECT_LT(rotationErrorDeg(other.document()->transform(), transform), 1e-4);
+  EXPECT_LT(translationError(other.document()->transform(), transform), 1e-6);  // 1 um
+  EXPECT_FALSE(other.document()->isModified());
+}
+
+}  // namespace
+}  // namespace actuate
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QStandardPaths::setTestModeEnabled(true);  // settings and caches of their own
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("ActuateTests");
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,221 @@
+#include "widgets/ParametersPanel.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSlider>
+#include <QSpinBox>
+#include <QVBoxLayout>
+#include <cmath>
+
+namespace actuate {
+
+namespace {
+constexpr int kMergeBase = 1000;  // merge ids of parameter edits: kMergeBase + field index
+}
+
+ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent) {
+  auto* outer = new QVBoxLayout(this);
+  outer->setContentsMargins(0, 0, 0, 0);
+  auto* scroll = new QScrollArea(this);
+  scroll->setWidgetResizable(true);
+  scroll->setFrameShape(QFrame::NoFrame);
+  auto* inner = new QWidget(scroll);
+  auto* layout = new QVBoxLayout(inner);
+  auto group = [&](const QString& title) {
+    auto* box = new QGroupBox(title, inner);
+    auto* form = new QFormLayout(box);
+    form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
+    layout->addWidget(box);
+    return form;
+  };
+
+  QFormLayout* audio = group("Audio events (actuation)");
+  addDouble(audio, "Audio sigma", 0.5, 10, 0.1, 2, [](PipelineParams& p) -> double& { return p.detection.audio.sigma; }, true);
+  addInt(audio, "Audio k", -1, 4096, [](PipelineParams& p) -> int& { return p.detection.audio.k; }, "bins/3");
+  addInt(audio, "Audio n", 1, 100, [](PipelineParams& p) -> int& { return p.detection.audio.n; });
+  addDouble(audio, "Audio background s", 0.05, 10, 0.05, 2, [](PipelineParams& p) -> double& { return p.detection.audio.backgroundSeconds; });
+  addBool(audio, "Audio one-sided", [](PipelineParams& p) -> bool& {
+    // Stored as two-sided; the box reads the other way round (see emit/show below).
+    return p.detection.audio.twoSided;
+  });
+  addInt(audio, "Bins", 8, 2048, [](PipelineParams& p) -> int& { return p.detection.spectrogram.bins; });
+  addDouble(audio, "Window s", 0.002, 0.5, 0.001, 4, [](PipelineParams& p) -> double& { return p.detection.spectrogram.frameSeconds; });
+  addDouble(audio, "Hop s", 0.001, 0.5, 0.001, 4, [](PipelineParams& p) -> double& { return p.detection.spectrogram.hopSeconds; });
+
+  QFormLayout* tactile = group("Tactile events (touch)");
+  addDouble(tactile, "Tactile sigma", 0.5, 10, 0.1, 2, [](PipelineParams& p) -> double& { return p.detection.tactile.sigma; }, true);
+  addInt(tactile, "Tactile k", -1, 1024, [](PipelineParams& p) -> int& { return p.detection.tactile.k; }, "cells/3");
+  addInt(tactile, "Tactile n", 1, 100, [](PipelineParams& p) -> int& { return p.detection.tactile.n; });
+  addDouble(tactile, "Tactile background s", 0.05, 10, 0.05, 2, [](PipelineParams& p) -> double& { return p.detection.tactile.backgroundSeconds; });
+  addBool(tactile, "Tactile one-sided", [](PipelineParams& p) -> bool& { return p.detection.tactile.twoSided; });
+
+  QFormLayout* reg = group("Registration");
+  addMethod(reg);
+  addDouble(reg, "Normal radius m", 0.001, 0.5, 0.001, 3, [](PipelineParams& p) -> double& { return p.registration.normalRadius; });
+  addDouble(reg, "Feature radius m", 0.002, 1.0, 0.001, 3, [](PipelineParams& p) -> double& { return p.registration.featureRadius; });
+  addDouble(reg, "Model voxel m", 0, 0.1, 0.001, 3, [](PipelineParams& p) -> double& { return p.registration.modelVoxel; });
+  addDouble(reg, "Min sample distance m", 0, 0.5, 0.001, 3, [](PipelineParams& p) -> double& { return p.registration.minSampleDistance; });
+  addDouble(reg, "SAC max correspondence m", 0.001, 0.5, 0.001, 3, [](PipelineParams& p) -> double& { return p.registration.sacMaxCorrespondence; });
+  addInt(reg, "SAC iterations", 1, 1000000, [](PipelineParams& p) -> int& { return p.registration.sacIterations; });
+  addInt(reg, "SAC candidates", 1, 100, [](PipelineParams& p) -> int& { return p.registration.sacCandidates; });
+  addDouble(reg, "ICP max correspondence m", 0.0005, 0.5, 0.0005, 4, [](PipelineParams& p) -> double& { return p.registration.icpMaxCorrespondence; });
+  addInt(reg, "ICP iterations", 1, 10000, [](PipelineParams& p) -> int& { return p.registration.icpIterations; });
+  addDouble(reg, "Seed spread deg", 0, 90, 1, 1, [](PipelineParams& p) -> double& { return p.registration.seedSpreadDeg; });
+  addDouble(reg, "Max correction m", 0, 1, 0.005, 3, [](PipelineParams& p) -> double& { return p.registration.maxCorrectionTranslation; });
+  addDouble(reg, "Max correction deg", 0, 180, 1, 1, [](PipelineParams& p) -> double& { return p.registration.maxCorrectionRotationDeg; });
+  addDouble(reg, "Max tilt deg", 0, 180, 1, 1, [](PipelineParams& p) -> double& { return p.registration.maxTiltDeg; });
+  {
+    auto* seed = new QSpinBox(this);
+    seed->setRange(0, 2147483647);
+    reg->addRow("Random seed", seed);
+    bindings_.push_back({"Random seed", seed, [seed](const PipelineParams& p) {
+                           seed->setValue(static_cast<int>(p.registration.seed));
+                         }});
+    connect(seed, qOverload<int>(&QSpinBox::valueChanged), this, [this](int v) {
+      if (updating_) return;
+      params_.registration.seed = static_cast<std::uint64_t>(v);
+      emitEdit("Random seed");
+    });
+  }
+
+  QFormLayout* density = group("Density");
+  addDouble(density, "Radius d m", 0.001, 1.0, 0.005, 3, [](PipelineParams& p) -> double& { return p.density.radius; }, true);
+  addInt(density, "Min evidence", 1, 100000, [](PipelineParams& p) -> int& { return p.density.minEvidence; });
+  addInt(density, "Peak min evidence", 1, 100000, [](PipelineParams& p) -> int& { return p.density.peakMinEvidence; });
+
+  auto* reset = new QPushButton("Reset to paper defaults", inner);
+  reset->setToolTip("sigma 2.5, k = channels/3, n = 5, backgrounds 0.5 s / 1.0 s, 256 bins, "
+                    "26.6 ms window every 13.3 ms, d = 6 cm, and the registration defaults");
+  connect(reset, &QPushButton::clicked, this, [this] {
+    params_ = PipelineParams{};
+    setParams(params_);
+    emit edited(params_, "Reset to paper defaults", -1);
+  });
+  layout->addWidget(reset);
+  layout->addStretch(1);
+  scroll->setWidget(inner);
+  outer->addWidget(scroll);
+  setParams(params_);
+}
+
+void ParametersPanel::addDouble(QFormLayout* form, const QString& label, double min, double max,
+                                double step, int decimals,
+                                std::function<double&(PipelineParams&)> field, bool slider) {
+  auto* box = new QDoubleSpinBox(this);
+  box->setRange(min, max);
+  box->setSingleStep(step);
+  box->setDecimals(decimals);
+  box->setKeyboardTracking(false);  // typing "2.7" re-detects once, not for "2." first
+  box->setObjectName(label);
+  QWidget* row = box;
+  QSlider* s = nullptr;
+  if (slider) {
+    // A slider for the values researchers sweep; steps of `step`.
+    row = new QWidget(this);
+    auto* h = new QHBoxLayout(row);
+    h->setContentsMargins(0, 0, 0, 0);
+    s = new QSlider(Qt::Horizontal, row);
+    s->setRange(static_cast<int>(std::lround(min / step)), static_cast<int>(std::lround(max / step)));
+    h->addWidget(s, 1);
+    h->addWidget(box);
+    connect(s, &QSlider::valueChanged, box, [box, step](int v) { box->setValue(v * step); });
+    connect(box, qOverload<double>(&QDoubleSpinBox::valueChanged), s, [s, step](double v) {
+      const QSignalBlocker block(s);
+      s->setValue(static_cast<int>(std::lround(v / step)));
+    });
+  }
+  form->addRow(label, row);
+  bindings_.push_back({label, box, [box, s, field, step](const PipelineParams& p) {
+                         double v = field(const_cast<PipelineParams&>(p));
+                         box->setValue(v);
+                         if (s) {
+                           const QSignalBlocker block(s);
+                           s->setValue(static_cast<int>(std::lround(v / step)));
+                         }
+                       }});
+  connect(box, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this, field, label](double v) {
+    if (updating_) return;
+    field(params_) = v;
+    emitEdit(label);
+  });
+}
+
+void ParametersPanel::addInt(QFormLayout* form, const QString& label, int min, int max,
+                             std::function<int&(PipelineParams&)> field, const QString& special) {
+  auto* box = new QSpinBox(this);
+  box->setRange(min, max);
+  box->setKeyboardTracking(false);
+  box->setObjectName(label);
+  if (!special.isEmpty()) box->setSpecialValueText(special);  // shown at the minimum (-1: auto)
+  form->addRow(label, box);
+  bindings_.push_back({label, box, [box, field](const PipelineParams& p) {
+                         box->setValue(field(const_cast<PipelineParams&>(p)));
+                       }});
+  connect(box, qOverload<int>(&QSpinBox::valueChanged), this, [this, field, label](int v) {
+    if (updating_) return;
+    field(params_) = v;
+    emitEdit(label);
+  });
+}
+
+void ParametersPanel::addBool(QFormLayout* form, const QString& label,
+                              std::function<bool&(PipelineParams&)> twoSided) {
+  auto* box = new QCheckBox(this);
+  box->setObjectName(label);
+  form->addRow(label, box);
+  bindings_.push_back({label, box, [box, twoSided](const PipelineParams& p) {
+                         box->setChecked(!twoSided(const_cast<PipelineParams&>(p)));
+                       }});
+  connect(box, &QCheckBox::toggled, this, [this, twoSided, label](bool oneSided) {
+    if (updating_) return;
+    twoSided(params_) = !oneSided;
+    emitEdit(label);
+  });
+}
+
+void ParametersPanel::addMethod(QFormLayout* form) {
+  auto* box = new QComboBox(this);
+  box->setObjectName("Method");
+  box->addItem("SAC-IA + ICP", static_cast<int>(RegistrationParams::Method::SacIaIcp));
+  box->addItem("ICP only", static_cast<int>(RegistrationParams::Method::Icp));
+  form->addRow("Method", box);
+  bindings_.push_back({"Method", box, [box](const PipelineParams& p) {
+                         box->setCurrentIndex(p.registration.method == RegistrationParams::Method::Icp ? 1 : 0);
+                       }});
+  connect(box, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
+    if (updating_) return;
+    params_.registration.method = i == 1 ? RegistrationParams::Method::Icp : RegistrationParams::Method::SacIaIcp;
+    emitEdit("Method");
+  });
+}
+
+void ParametersPanel::setParams(const PipelineParams& params) {
+  updating_ = true;
+  params_ = params;
+  for (const auto& b : bindings_) {
+    const QSignalBlocker block(b.editor);
+    b.show(params_);
+  }
+  updating_ = false;
+}
+
+QWidget* ParametersPanel::editor(const QString& label) const {
+  for (const auto& b : bindings_)
+    if (b.label == label) return b.editor;
+  return nullptr;
+}
+
+void ParametersPanel::emitEdit(const QString& what) {
+  int index = 0;
+  for (std::size_t i = 0; i < bindings_.size(); ++i)
+    if (bindings_[i].label == what) index = static_cast<int>(i);
+  emit edited(params_, what, kMergeBase + index);
+}
+
+}  // namespace actuate
