@@ -8,7 +8,9 @@ if(ACTUATE_BUILD_GUI)
     ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
   # One process for all cases: a QApplication per process, and the session simulated once.
   add_test(NAME gui.main_window COMMAND test_gui)
-  set_tests_properties(gui.main_window PROPERTIES LABELS "gui;xvfb" TIMEOUT 300
+  # RUN_SERIAL: Xvfb here refuses some connections when several clients connect at once
+  # (widgets/XDisplay.cpp); Qt does not retry, so the Qt processes run alone.
+  set_tests_properties(gui.main_window PROPERTIES LABELS "gui;xvfb" TIMEOUT 300 RUN_SERIAL TRUE
     ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
 
 endif()

@@ -321,6 +321,7 @@ if(ACTUATE_SNAPSHOT_CAN_RENDER AND TARGET actuate)
     --output ${out} --threshold 0.90 --tile-threshold 0.30
     -- $<TARGET_FILE:actuate> --demo --size 1600x1000 --screenshot ${out})
   set_tests_properties(snapshot.main-window-demo PROPERTIES LABELS "snapshot;gui;xvfb" TIMEOUT 300
+    RUN_SERIAL TRUE  # a Qt process: see tests/gui/CMakeLists.txt
     ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/gui-config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/gui-cache")
   file(APPEND ${ACTUATE_SNAPSHOT_MANIFEST}
     "main-window-demo\t${out}\t${ACTUATE_SNAPSHOT_BASELINE_DIR}/main-window-demo.png\n")
