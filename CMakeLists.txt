@@ -52,6 +52,7 @@ if(ACTUATE_BUILD_GUI)
   add_subdirectory(widgets)
 endif()
 add_subdirectory(app)
+add_subdirectory(packaging)
 
 if(ACTUATE_BUILD_TESTS)
   enable_testing()

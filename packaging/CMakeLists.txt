@@ -1,0 +1,25 @@
+# packaging/: the desktop entry, icon and MIME type, and the .deb (CPack):
+#   cmake --build build --target package     -> build/actuate_<version>_<arch>.deb
+# The package depends on the runtime libraries the executables link (dpkg-shlibdeps finds them:
+# Debian's runtime packages, not the -dev ones).
+if(ACTUATE_BUILD_GUI)
+  install(FILES actuate.desktop DESTINATION share/applications)
+  install(FILES actuate.svg DESTINATION share/icons/hicolor/scalable/apps)
+  install(FILES actuate-mime.xml DESTINATION share/mime/packages RENAME actuate.xml)
+endif()
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME actuate)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "Actuate developers <actuate@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "Workbench for where pressing a hand-held tool actuates it (robot touch, audio, 3D model)")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# Xvfb and xauth for rendering on machines without a display (actuate-cli render under xvfb-run).
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "xvfb, xauth")
+set(CPACK_STRIP_FILES ON)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_PACKAGE_DIRECTORY ${CMAKE_BINARY_DIR}/package)
+include(CPack)
