@@ -147,7 +147,8 @@ void Document::cancel() {
 
 void Document::waitForIdle() {
   // Jobs deliver through the event loop: spin it until nothing runs or waits.
-  while (busy() || (hasSession() && (detectPending_ || densityPending_ || registerPending_))) {
+  while (busy() || (hasSession() && (detectPending_ || densityPending_ || registerPending_ ||
+                                     timelinePending_))) {
     pool_->waitForDone(20);
     QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
   }
@@ -157,6 +158,8 @@ void Document::schedule() {
   if (running_ != Job::None || !engine_) return;
   if (detectPending_) {
     startDetect();
+  } else if (timelinePending_ && detection_) {
+    startTimeline();  // interactive and short: before the long jobs
   } else if (registerPending_ && detection_) {
     startRegister();
   } else if (densityPending_ && detection_) {
@@ -290,6 +293,43 @@ void Document::startDensity() {
     Outcome<DensityResult> out;
     try {
       out.value = estimateDensity(engine->model->points, positives, negatives, params);
+    } catch (const std::exception& e) {
+      out.error = QString::fromStdString(e.what());
+    }
+    return out;
+  }));
+}
+
+void Document::requestTimeline(std::size_t trial, bool wholeSession) {
+  if (!hasSession() || trial >= session_->trials.size()) return;
+  timelinePending_ = std::make_pair(trial, wholeSession);
+  schedule();
+}
+
+void Document::startTimeline() {
+  const auto [trial, whole] = *timelinePending_;
+  timelinePending_.reset();
+  running_ = Job::Timeline;
+  const int generation = generation_;
+  auto engine = engine_;
+  const DetectionParams params = params_.detection;
+  auto detection = std::make_shared<const DetectionResult>(*detection_);
+  auto* watcher = new QFutureWatcher<Outcome<TrialTimeline>>(this);
+  connect(watcher, &QFutureWatcher<Outcome<TrialTimeline>>::finished, this, [=] {
+    const Outcome<TrialTimeline> r = watcher->result();
+    watcher->deleteLater();
+    if (generation == generation_) {
+      if (r.value)
+        emit timelineReady(*r.value);
+      else
+        emit failed("timeline", r.error);
+    }
+    finished();
+  });
+  watcher->setFuture(QtConcurrent::run(pool_, [=]() -> Outcome<TrialTimeline> {
+    Outcome<TrialTimeline> out;
+    try {
+      out.value = buildTrialTimeline(*engine->session, engine->detector, params, *detection, trial, whole);
     } catch (const std::exception& e) {
       out.error = QString::fromStdString(e.what());
     }

@@ -23,6 +23,7 @@
 #include "model/Pipeline.h"
 #include "model/Registration.h"
 #include "model/Session.h"
+#include "model/TrialTimeline.h"
 
 class QThreadPool;
 
@@ -70,6 +71,9 @@ class Document : public QObject {
   // Registration in the background: SAC-IA + ICP, or ICP from the current transform (refine).
   void requestRegistration(bool refineFromCurrent);
   void cancel();  // stops a running registration (detection and density are short)
+  // The timeline of one trial (position in Session::trials), or of the whole session with that
+  // trial chosen; delivered by timelineReady. Built on the worker (it reads the detector).
+  void requestTimeline(std::size_t trial, bool wholeSession);
 
   QUndoStack* undoStack() { return &undo_; }
   bool isModified() const { return !undo_.isClean(); }
@@ -97,14 +101,16 @@ class Document : public QObject {
   // stage: "detect", "register", "density"; fraction in [0, 1].
   void progress(const QString& stage, double fraction);
   void failed(const QString& stage, const QString& message);
+  void timelineReady(const actuate::TrialTimeline& timeline);
 
  private:
-  enum class Job { None, Detect, Register, Density };
+  enum class Job { None, Detect, Register, Density, Timeline };
   struct Engine;  // the session's detector and registration engine, used on the worker only
   void schedule();
   void startDetect();
   void startRegister();
   void startDensity();
+  void startTimeline();
   void finished();
 
   std::shared_ptr<const Session> session_;
@@ -125,6 +131,7 @@ class Document : public QObject {
   Job running_ = Job::None;
   bool detectPending_ = false, densityPending_ = false, registerPending_ = false;
   bool registerRefine_ = false, registerAfterDetect_ = false;
+  std::optional<std::pair<std::size_t, bool>> timelinePending_;
   std::shared_ptr<std::atomic<bool>> cancel_;
 };
 

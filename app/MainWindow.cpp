@@ -50,6 +50,8 @@
 #include "model/SessionSummary.h"
 #include "widgets/ModelView.h"
 #include "widgets/ParametersPanel.h"
+#include "widgets/TactileHeatmapView.h"
+#include "widgets/TimelineView.h"
 
 namespace actuate {
 
@@ -104,6 +106,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), doc_(new Document
   QDockWidget* regDock = dock("Registration", "RegistrationDock", buildRegistrationPanel(), Qt::RightDockWidgetArea);
   tabifyDockWidget(paramsDock, regDock);
   paramsDock->raise();
+  QDockWidget* timelineDock = dock("Timeline", "TimelineDock", buildTimelinePanel(), Qt::BottomDockWidgetArea);
+  QDockWidget* tactileDock = dock("Tactile arrays", "TactileDock", buildTactilePanel(), Qt::BottomDockWidgetArea);
+  splitDockWidget(timelineDock, tactileDock, Qt::Horizontal);
+  resizeDocks({timelineDock, tactileDock}, {3, 2}, Qt::Horizontal);
   (void)sessionDock;
 
   progress_ = new QProgressBar(this);
@@ -128,6 +134,35 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), doc_(new Document
   connect(doc_, &Document::detectionChanged, this, [this] {
     fillTrials();
     refreshScene(false);
+    // A freshly opened session shows its first actuated trial in the timeline.
+    if (!trialChosen_ && selectedTrials().empty()) {
+      trialChosen_ = true;
+      for (const auto& t : doc_->detection()->trials)
+        if (t.actuated) {
+          selectTrial(t.trial);
+          break;
+        }
+    }
+    requestTimeline();
+  });
+  connect(doc_, &Document::timelineReady, this, [this](const TrialTimeline& t) {
+    const bool newTrial = !timeline_->hasTimeline() || timeline_->timeline().trial != t.trial;
+    timeline_->setTimeline(t);
+    // A new trial opens at its first touch (the arrays show the press), else the localization.
+    if (newTrial) {
+      const TimelineTrial& trial = t.current();
+      double at = std::nan("");
+      for (const auto& touch : trial.touches)
+        if (touch.touched && !(touch.time >= at)) at = touch.time;
+      if (std::isnan(at)) {
+        const auto& stage = trial.stage(StageKind::Localization);
+        at = 0.5 * (stage.start + stage.end);
+      } else {
+        at += 0.15;  // into the confirming run
+      }
+      timeline_->setCursorTime(at);
+    }
+    showTactileAt(timeline_->cursorTime());
   });
   connect(doc_, &Document::densityChanged, this, [this] { refreshScene(false); });
   connect(doc_, &Document::transformChanged, this, [this] { refreshScene(false); });
@@ -194,13 +229,92 @@ QWidget* MainWindow::buildSessionPanel() {
   trials_->verticalHeader()->setVisible(false);
   trials_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   connect(filter_, &QLineEdit::textChanged, trialProxy_, &QSortFilterProxyModel::setFilterFixedString);
-  connect(trials_->selectionModel(), &QItemSelectionModel::selectionChanged, this,
-          &MainWindow::refreshSelection);
+  connect(trials_->selectionModel(), &QItemSelectionModel::selectionChanged, this, [this] {
+    refreshSelection();
+    requestTimeline();
+  });
   layout->addWidget(summary_);
   layout->addWidget(filter_);
   layout->addWidget(trials_, 1);
   panel->setMinimumWidth(460);
   return panel;
+}
+
+QWidget* MainWindow::buildTimelinePanel() {
+  auto* panel = new QWidget(this);
+  auto* layout = new QVBoxLayout(panel);
+  layout->setContentsMargins(2, 2, 2, 2);
+  auto* bar = new QHBoxLayout;
+  auto* whole = new QPushButton("Whole session", panel);
+  whole->setCheckable(true);
+  whole->setToolTip("Show every trial on one time axis (the selected one framed)");
+  connect(whole, &QPushButton::toggled, this, [this](bool on) {
+    wholeSession_ = on;
+    requestTimeline();
+  });
+  auto* hint = new QLabel("click or drag to move the cursor; wheel zooms, double-click resets", panel);
+  hint->setStyleSheet("color: gray");
+  bar->addWidget(whole);
+  bar->addWidget(hint, 1);
+  layout->addLayout(bar);
+  timeline_ = new TimelineView(panel);
+  timeline_->setMinimumHeight(260);
+  layout->addWidget(timeline_, 1);
+  connect(timeline_, &TimelineView::cursorMoved, this, &MainWindow::showTactileAt);
+  return panel;
+}
+
+QWidget* MainWindow::buildTactilePanel() {
+  auto* panel = new QWidget(this);
+  auto* layout = new QVBoxLayout(panel);
+  layout->setContentsMargins(2, 2, 2, 2);
+  auto* mode = new QComboBox(panel);
+  mode->addItem("raw values");
+  mode->addItem("z-scores against the background");
+  layout->addWidget(mode);
+  heatmap_ = new TactileHeatmapView(panel);
+  heatmap_->setMinimumHeight(220);
+  mode->setCurrentIndex(heatmap_->mode() == TactileHeatmapView::Mode::ZScore ? 1 : 0);
+  layout->addWidget(heatmap_, 1);
+  connect(mode, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
+    heatmap_->setMode(i == 1 ? TactileHeatmapView::Mode::ZScore : TactileHeatmapView::Mode::Raw);
+  });
+  return panel;
+}
+
+void MainWindow::requestTimeline() {
+  const Session* session = doc_->session();
+  if (!session || !doc_->detection() || session->trials.empty()) return;
+  std::size_t position = timelineTrial_.value_or(0);
+  const std::vector<int> selected = selectedTrials();
+  if (!selected.empty())
+    for (std::size_t i = 0; i < session->trials.size(); ++i)
+      if (session->trials[i].index == selected.front()) position = i;
+  timelineTrial_ = position;
+  doc_->requestTimeline(position, wholeSession_);
+}
+
+void MainWindow::showTactileAt(double seconds) {
+  const Session* session = doc_->session();
+  if (!session || !timelineTrial_ || *timelineTrial_ >= session->trials.size()) return;
+  try {
+    heatmap_->setFrame(tactileFrameAt(*session, doc_->params().detection, *timelineTrial_, seconds));
+  } catch (const Error& e) {
+    statusBar()->showMessage(QString::fromStdString(e.what()), 5000);
+  }
+}
+
+void MainWindow::exportSpectrogram() {
+  if (!timeline_->hasTimeline()) {
+    QMessageBox::information(this, "Nothing to export", "Select a trial first.");
+    return;
+  }
+  const QString file = QFileDialog::getSaveFileName(this, "Export the trial's spectrogram", "spectrogram.png", "PNG (*.png)");
+  if (file.isEmpty()) return;
+  if (timeline_->renderToImage(QSize(1600, 600)).save(file))
+    statusBar()->showMessage("Saved " + file, 5000);
+  else
+    showError("Export failed", "cannot write " + file);
 }
 
 QWidget* MainWindow::buildRegistrationPanel() {
@@ -297,6 +411,7 @@ void MainWindow::buildMenus() {
   exportMenu->addAction("Transform (JSON)...", this, &MainWindow::exportTransform);
   exportMenu->addAction("Events (CSV)...", this, &MainWindow::exportEvents);
   exportMenu->addAction("Snapshot (PNG)...", this, &MainWindow::exportSnapshot);
+  exportMenu->addAction("Spectrogram of the trial (PNG)...", this, &MainWindow::exportSpectrogram);
   file->addSeparator();
   file->addAction("&Quit", this, &QWidget::close, QKeySequence::Quit);
 
@@ -558,6 +673,10 @@ void MainWindow::display(const Loaded& loaded) {
   }
   params_->setParams(doc_->params());
   sceneFitted_ = false;
+  timelineTrial_.reset();
+  trialChosen_ = false;
+  timeline_->clear();
+  heatmap_->clear();
   fillSummary();
   fillTrials();
   refreshPairs();

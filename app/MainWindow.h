@@ -28,6 +28,8 @@ namespace actuate {
 class Document;
 class ModelView;
 class ParametersPanel;
+class TimelineView;
+class TactileHeatmapView;
 struct Project;
 
 class MainWindow : public QMainWindow {
@@ -53,6 +55,8 @@ class MainWindow : public QMainWindow {
   ModelView* view() const { return view_; }
   ParametersPanel* parameters() const { return params_; }
   QTableView* trialTable() const { return trials_; }
+  TimelineView* timeline() const { return timeline_; }
+  TactileHeatmapView* heatmap() const { return heatmap_; }
   // Source rows of the trial table that are selected (trial indices).
   std::vector<int> selectedTrials() const;
   void selectTrial(int trial);
@@ -92,6 +96,11 @@ class MainWindow : public QMainWindow {
   void exportEvents();
   void exportSnapshot();
   void applyNudge();
+  void requestTimeline();
+  void showTactileAt(double seconds);
+  void exportSpectrogram();
+  QWidget* buildTimelinePanel();
+  QWidget* buildTactilePanel();
 
   Document* doc_ = nullptr;
   ModelView* view_ = nullptr;
@@ -108,6 +117,11 @@ class MainWindow : public QMainWindow {
   QProgressBar* progress_ = nullptr;
   QPushButton* stop_ = nullptr;
   QMenu* recentMenu_ = nullptr;
+  TimelineView* timeline_ = nullptr;
+  TactileHeatmapView* heatmap_ = nullptr;
+  bool wholeSession_ = false;
+  bool trialChosen_ = false;  // the first detection of a session picked a trial to show
+  std::optional<std::size_t> timelineTrial_;  // position in Session::trials
   std::unique_ptr<Project> pendingProject_;  // applied once its session has loaded
   QString projectFile_;
   // Pair picking: a click on an event point, then a click on the model.

@@ -1,0 +1,333 @@
+// widgets/TimelineView painted offscreen: where the cursor, the stages and the detected event
+// land in the image, and what clicking, dragging and the wheel do to the cursor and the view.
+#include <gtest/gtest.h>
+
+#include <QSignalSpy>
+#include <QTest>
+#include <QWheelEvent>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <set>
+
+#include "SimulatedDrill.h"
+#include "WidgetTestSupport.h"
+#include "model/Error.h"
+#include "widgets/TimelineView.h"
+
+namespace actuate {
+namespace {
+
+using testing::describe;
+using testing::grabImage;
+using testing::pixelAt;
+using testing::simulatedDrill;
+
+TrialTimeline timelineOf(std::size_t trial, bool whole = false) {
+  const auto& d = simulatedDrill();
+  return buildTrialTimeline(d.session, *d.detector, d.params, d.result, trial, whole);
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+class TimelineViewTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::ensureApplication();
+    view = std::make_unique<TimelineView>();
+    view->resize(1200, 400);
+    view->setTimeline(timelineOf(testing::kShownTrial));
+    view->show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(view.get()));
+  }
+  const TimelineTrial& trial() const { return view->timeline().current(); }
+  std::unique_ptr<TimelineView> view;
+};
+
+TEST_F(TimelineViewTest, PaintsANonUniformImageWithTheCursorInItsColumn) {
+  const TimelineTrial& m = trial();
+  const double t = m.stage(StageKind::Localization).start + 0.37;
+  view->setCursorTime(t);
+  EXPECT_EQ(view->cursorTime(), t);
+  const QImage img = grabImage(*view);
+  ASSERT_EQ(img.size(), QSize(1200, 400));
+  std::set<QRgb> colours;
+  for (int y = 0; y < img.height(); y += 3)
+    for (int x = 0; x < img.width(); x += 3) colours.insert(img.pixel(x, y));
+  EXPECT_GT(colours.size(), 200u);  // a spectrogram, not a blank
+
+  const QRectF spec = view->spectrogramRect(), counts = view->countRect();
+  const int x = static_cast<int>(std::floor(view->xAtTime(t)));
+  ASSERT_GT(x, spec.left());
+  ASSERT_LT(x, spec.right());
+  for (double y : {spec.top() + 5, spec.center().y(), spec.bottom() - 3, counts.center().y()}) {
+    EXPECT_EQ(pixelAt(img, x, y), TimelineView::cursorColor())
+        << "y " << y << ": " << describe(pixelAt(img, x, y));
+    EXPECT_NE(pixelAt(img, x - 2, y), TimelineView::cursorColor());
+    EXPECT_NE(pixelAt(img, x + 2, y), TimelineView::cursorColor());
+  }
+}
+
+TEST_F(TimelineViewTest, StagesAreShadedWhereTheyAre) {
+  const TimelineTrial& m = trial();
+  view->setCursorTime(view->timeline().t0);  // out of the way
+  const QImage img = grabImage(*view);
+  const QRectF lanes = view->stageRect();
+  const double audioY = lanes.bottom() - 3, tactileY = lanes.top() + 3;
+  const StageSpan act = m.stage(StageKind::Actuation), tbg = m.stage(StageKind::TactileBackground);
+  const StageSpan loc = m.stage(StageKind::Localization);
+  const double inside = view->xAtTime(act.start + 0.8 * (act.end - act.start));
+  const double outside = view->xAtTime(0.5 * (tbg.start + tbg.end));  // no audio stage there
+  const QColor in = pixelAt(img, inside, audioY), out = pixelAt(img, outside, audioY);
+  EXPECT_NE(in, out) << describe(in);
+  EXPECT_EQ(out, view->palette().color(QPalette::Base)) << describe(out);
+  // The actuation colour (orange) over the base: red well above blue.
+  EXPECT_GT(in.red() - in.blue(), 60) << describe(in);
+  // Just outside the band's ends, the lane is not orange.
+  const QColor before = pixelAt(img, view->xAtTime(act.start) - 40, audioY);  // audio background
+  const QColor after = pixelAt(img, view->xAtTime(act.end) + 4, audioY);
+  EXPECT_NE(before, in);
+  EXPECT_EQ(after, out);
+  // The tactile lane: localization shaded, the actuation stage not.
+  EXPECT_NE(pixelAt(img, view->xAtTime(loc.start + 0.1), tactileY), pixelAt(img, inside, tactileY));
+  // The count strip shades the audio stages too (at its top, above any count bar).
+  const QRectF counts = view->countRect();
+  const QColor stripIn = pixelAt(
+      img, view->xAtTime(m.stage(StageKind::AudioBackground).start + 0.2), counts.top() + 3);
+  const QColor stripOut = pixelAt(img, outside, counts.top() + 3);
+  EXPECT_NE(stripIn, stripOut);
+}
+
+TEST_F(TimelineViewTest, DetectedActuationIsAVerticalLine) {
+  const TimelineTrial& m = trial();
+  ASSERT_TRUE(m.actuated);
+  EXPECT_EQ(m.actuationTime, simulatedDrill().result.trials[testing::kShownTrial].actuationTime);
+  view->setCursorTime(view->timeline().t0);
+  const QImage img = grabImage(*view);
+  const int x = static_cast<int>(std::floor(view->xAtTime(m.actuationTime)));
+  const QRectF spec = view->spectrogramRect();
+  for (double y : {spec.center().y(), spec.bottom() - 4})
+    EXPECT_EQ(pixelAt(img, x, y), TimelineView::detectionColor()) << describe(pixelAt(img, x, y));
+  EXPECT_NE(pixelAt(img, x + 6, spec.center().y()), TimelineView::detectionColor());
+}
+
+TEST_F(TimelineViewTest, ClickMovesTheCursorToTheTimeOfTheClickedColumn) {
+  QSignalSpy moved(view.get(), &TimelineView::cursorMoved);
+  const QRectF spec = view->spectrogramRect();
+  const auto [v0, v1] = view->viewRange();
+  const double perPixel = (v1 - v0) / spec.width();
+  for (int dx : {1, 300, 777}) {
+    const int x = static_cast<int>(spec.left()) + dx;
+    QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier,
+                      QPoint(x, int(spec.center().y())));
+    ASSERT_FALSE(moved.isEmpty());
+    const double t = moved.takeLast().at(0).toDouble();
+    EXPECT_NEAR(t, v0 + (x - spec.left()) * perPixel, perPixel) << "x " << x;
+    EXPECT_EQ(view->cursorTime(), t);
+    const QImage img = grabImage(*view);
+    EXPECT_EQ(pixelAt(img, x, spec.center().y()), TimelineView::cursorColor()) << "x " << x;
+  }
+  // A click in the count strip works too; setCursorTime() does not emit.
+  moved.clear();
+  view->setCursorTime(v0 + 1.0);
+  EXPECT_TRUE(moved.isEmpty());
+  QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier,
+                    QPoint(int(spec.left()) + 50, int(view->countRect().center().y())));
+  ASSERT_EQ(moved.size(), 1);
+  EXPECT_NEAR(moved.at(0).at(0).toDouble(), v0 + 50 * perPixel, perPixel);
+}
+
+TEST_F(TimelineViewTest, KeysStepTheCursorByAFrameAndClicksOffThePlotsDoNothing) {
+  QSignalSpy moved(view.get(), &TimelineView::cursorMoved);
+  const double hop = view->timeline().spectrogram.columnSeconds;  // one frame per column here
+  const double t = trial().stage(StageKind::Actuation).start;
+  view->setCursorTime(t);
+  QTest::keyClick(view.get(), Qt::Key_Right);
+  ASSERT_EQ(moved.size(), 1);
+  EXPECT_NEAR(view->cursorTime(), t + hop, 1e-12);
+  QTest::keyClick(view.get(), Qt::Key_Left, Qt::ShiftModifier);
+  EXPECT_NEAR(view->cursorTime(), t + hop - 10 * hop, 1e-12);
+  EXPECT_EQ(moved.size(), 2);
+  // The colour bar and the header are not the time axis.
+  const QRectF spec = view->spectrogramRect();
+  QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier,
+                    QPoint(int(spec.right()) + 15, int(spec.center().y())));
+  QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier, QPoint(int(spec.center().x()), 5));
+  EXPECT_EQ(moved.size(), 2);
+}
+
+TEST_F(TimelineViewTest, DragMovesTheCursorAlong) {
+  QSignalSpy moved(view.get(), &TimelineView::cursorMoved);
+  const QRectF spec = view->spectrogramRect();
+  const int y = int(spec.center().y());
+  const int x0 = int(spec.left()) + 100, x1 = int(spec.left()) + 500;
+  QTest::mousePress(view.get(), Qt::LeftButton, Qt::NoModifier, QPoint(x0, y));
+  for (int x = x0; x <= x1; x += 50) {
+    QMouseEvent move(QEvent::MouseMove, QPointF(x, y), Qt::NoButton, Qt::LeftButton,
+                     Qt::NoModifier);
+    QApplication::sendEvent(view.get(), &move);
+  }
+  QTest::mouseRelease(view.get(), Qt::LeftButton, Qt::NoModifier, QPoint(x1, y));
+  ASSERT_GE(moved.size(), 9);
+  const double perPixel = (view->viewRange().second - view->viewRange().first) / spec.width();
+  EXPECT_NEAR(moved.last().at(0).toDouble(), view->timeAtX(x1), perPixel);
+  for (int i = 1; i < moved.size(); ++i)
+    EXPECT_GT(moved.at(i).at(0).toDouble(), moved.at(i - 1).at(0).toDouble());
+}
+
+TEST_F(TimelineViewTest, WheelZoomsAroundTheMouseAndDoubleClickResets) {
+  const QRectF spec = view->spectrogramRect();
+  const auto [a0, a1] = view->viewRange();
+  EXPECT_EQ(a0, view->timeline().t0);
+  EXPECT_EQ(a1, view->timeline().t1);
+  const QPointF at(spec.left() + 400, spec.center().y());
+  const double before = view->timeAtX(at.x());
+  QWheelEvent wheel(at, view->mapToGlobal(at.toPoint()), QPoint(), QPoint(0, 120), Qt::NoButton,
+                    Qt::NoModifier, Qt::NoScrollPhase, false);
+  QApplication::sendEvent(view.get(), &wheel);
+  const auto [b0, b1] = view->viewRange();
+  EXPECT_NEAR(b1 - b0, 0.8 * (a1 - a0), 1e-9);
+  EXPECT_NEAR(view->timeAtX(at.x()), before, (b1 - b0) / spec.width());  // stays under the mouse
+  // Zooming out past the span stops at the span.
+  for (int i = 0; i < 5; ++i) {
+    QWheelEvent out(at, view->mapToGlobal(at.toPoint()), QPoint(), QPoint(0, -240), Qt::NoButton,
+                    Qt::NoModifier, Qt::NoScrollPhase, false);
+    QApplication::sendEvent(view.get(), &out);
+  }
+  EXPECT_NEAR(view->viewRange().first, a0, 1e-9);
+  EXPECT_NEAR(view->viewRange().second, a1, 1e-9);
+  // Zoom in, then double-click: the whole span again.
+  view->setViewRange(a0 + 1, a0 + 2);
+  EXPECT_NEAR(view->viewRange().second - view->viewRange().first, 1.0, 1e-9);
+  QTest::mouseDClick(view.get(), Qt::LeftButton, Qt::NoModifier, at.toPoint());
+  EXPECT_EQ(view->viewRange().first, a0);
+  EXPECT_EQ(view->viewRange().second, a1);
+}
+
+TEST_F(TimelineViewTest, RenderToImageIsTheWidgetsPainting) {
+  view->setCursorTime(trial().stage(StageKind::Actuation).start + 0.25);
+  const QImage shown = grabImage(*view);
+  const QImage rendered = view->renderToImage(view->size()).convertToFormat(QImage::Format_RGB32);
+  EXPECT_EQ(shown, rendered);
+  // Another size paints at that size, with the same content scaled.
+  const QImage big = view->renderToImage(QSize(1600, 500));
+  EXPECT_EQ(big.size(), QSize(1600, 500));
+  EXPECT_TRUE(big.save(testing::screenshotPath("timeline-1600x500.png")));
+}
+
+TEST_F(TimelineViewTest, ColourMapAndDbRangeAreSettable) {
+  view->setCursorTime(view->timeline().t0);
+  const QRectF spec = view->spectrogramRect();
+  const QImage viridis = grabImage(*view);
+  view->setColorMap("inferno");
+  EXPECT_EQ(view->colorMap(), "inferno");
+  const QImage inferno = grabImage(*view);
+  const QPointF p(spec.left() + 200, spec.center().y());
+  EXPECT_NE(pixelAt(viridis, p.x(), p.y()), pixelAt(inferno, p.x(), p.y()));
+  EXPECT_THROW(view->setColorMap("rainbow"), Error);
+  // The automatic range spans the slice's percentiles; a fixed one sticks.
+  const auto [lo, hi] = view->dbRange();
+  EXPECT_LT(lo, hi);
+  view->setDbRange(-200, 100);
+  EXPECT_EQ(view->dbRange(), std::make_pair(-200.0, 100.0));
+  view->setAutoDbRange();
+  EXPECT_EQ(view->dbRange(), std::make_pair(lo, hi));
+}
+
+TEST_F(TimelineViewTest, WholeSessionPaintsCheaplyAndCursorMovesCostABlit) {
+  auto t0 = std::chrono::steady_clock::now();
+  view->setTimeline(timelineOf(testing::kShownTrial, true));
+  const double build = secondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  const QImage img = view->renderToImage(QSize(1200, 400));
+  const double full = secondsSince(t0);
+  view->repaint();  // fills the cache
+  t0 = std::chrono::steady_clock::now();
+  const int moves = 50;
+  for (int i = 0; i < moves; ++i) {
+    view->setCursorTime(view->timeline().t0 + i * 0.5);
+    view->repaint();
+  }
+  const double perMove = secondsSince(t0) / moves;
+  std::printf(
+      "[ figures  ] whole session (%zu trials): setTimeline %.1f ms, full paint 1200x400 "
+      "%.1f ms, cursor move repaint %.2f ms\n",
+      view->timeline().trials.size(), build * 1e3, full * 1e3, perMove * 1e3);
+  EXPECT_TRUE(img.save(testing::screenshotPath("timeline-whole-session.png")));
+  EXPECT_LT(full, 0.5);
+  EXPECT_LT(perMove, 0.05);
+}
+
+TEST(TimelineViewEmpty, PaintsWithoutATimeline) {
+  testing::ensureApplication();
+  TimelineView view;
+  view.resize(view.minimumSizeHint());
+  const QImage img = view.renderToImage(view.minimumSizeHint());
+  EXPECT_EQ(img.size(), view.minimumSizeHint());
+  QSignalSpy moved(&view, &TimelineView::cursorMoved);
+  QTest::mouseClick(&view, Qt::LeftButton, Qt::NoModifier, QPoint(100, 100));
+  EXPECT_TRUE(moved.isEmpty());
+  EXPECT_FALSE(view.hasTimeline());
+}
+
+}  // namespace
+}  // namespace actuate
+
+namespace actuate {
+namespace {
+
+// Timings on a long session (not run by default; --gtest_also_run_disabled_tests):
+// ACTUATE_TIMING_TRIALS trials (default 450, about 50 minutes) of the drill.
+TEST(TimelineViewTimings, DISABLED_LongSession) {
+  testing::ensureApplication();
+  const char* env = std::getenv("ACTUATE_TIMING_TRIALS");
+  SimulatorParams sim;
+  sim.trials = env ? std::atoi(env) : 450;
+  sim.seed = 1;
+  auto t0 = std::chrono::steady_clock::now();
+  const Session session = simulateSession(builtinToolModel("drill"), sim);
+  const double simulate = secondsSince(t0);
+  DetectionParams params;
+  EventDetector detector(session);
+  t0 = std::chrono::steady_clock::now();
+  const DetectionResult result = detector.detect(params);
+  const double detect = secondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  const TrialTimeline whole = buildTrialTimeline(session, detector, params, result, 0, true);
+  const double buildWhole = secondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  const int n = 20;
+  for (int i = 0; i < n; ++i)
+    buildTrialTimeline(session, detector, params, result,
+                       static_cast<std::size_t>(i) % session.trials.size());
+  const double buildTrial = secondsSince(t0) / n;
+  TimelineView view;
+  view.resize(1200, 400);
+  t0 = std::chrono::steady_clock::now();
+  view.setTimeline(whole);
+  const double set = secondsSince(t0);
+  const QImage img = view.renderToImage(QSize(1200, 400));
+  t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 5; ++i) view.renderToImage(QSize(1200, 400));
+  const double paint = secondsSince(t0) / 5;
+  view.setViewRange(600, 660);
+  t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 5; ++i) view.renderToImage(QSize(1200, 400));
+  const double paintZoomed = secondsSince(t0) / 5;
+  std::printf(
+      "[ figures  ] %d trials, %.0f s of audio (%zu frames): simulate %.1f s, detect %.2f s\n",
+      sim.trials, session.duration(), detector.spectrogram().frames, simulate, detect);
+  std::printf(
+      "[ figures  ] whole-session timeline %.1f ms (%zu columns of %zu frames), one trial's "
+      "%.2f ms; setTimeline %.1f ms, paint 1200x400 %.1f ms whole, %.1f ms zoomed to 60 s\n",
+      buildWhole * 1e3, whole.spectrogram.columns, whole.spectrogram.framesPerColumn,
+      buildTrial * 1e3, set * 1e3, paint * 1e3, paintZoomed * 1e3);
+  EXPECT_TRUE(img.save(testing::screenshotPath("timeline-long-session.png")));
+}
+
+}  // namespace
+}  // namespace actuate
