@@ -19,6 +19,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QPointer>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
@@ -48,6 +49,7 @@
 #include "model/ColorMap.h"
 #include "model/Error.h"
 #include "model/SessionSummary.h"
+#include "model/ToolModel.h"
 #include "widgets/ModelView.h"
 #include "widgets/ParametersPanel.h"
 #include "widgets/TactileHeatmapView.h"
@@ -193,6 +195,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), doc_(new Document
     setWindowModified(!clean);
   });
   connect(view_, &ModelView::clicked, this, &MainWindow::onViewClicked);
+  connect(view_, &ModelView::gizmoMoved, this, [this](const Eigen::Matrix4d& motion) {
+    doc_->setTransform(motion * doc_->transform(), "Move event cloud (gizmo)");
+  });
 
   statusBar()->showMessage("Ready. File > Open Session, or File > Open Demo.");
   QSettings settings;
@@ -388,7 +393,15 @@ QWidget* MainWindow::buildRegistrationPanel() {
   layout->addLayout(grid);
   auto* apply = new QPushButton("Apply move", panel);
   connect(apply, &QPushButton::clicked, this, &MainWindow::applyNudge);
-  layout->addWidget(apply);
+  auto* gizmo = new QPushButton("Gizmo", panel);
+  gizmo->setCheckable(true);
+  gizmo->setToolTip("A box round the event cloud in the view: drag a face to move along its "
+                    "axis, the centre to move freely, an edge to turn; each drag is one undo step");
+  connect(gizmo, &QPushButton::toggled, this, [this](bool on) { view_->setGizmoEnabled(on); });
+  auto* moveButtons = new QHBoxLayout;
+  moveButtons->addWidget(apply);
+  moveButtons->addWidget(gizmo);
+  layout->addLayout(moveButtons);
   return panel;
 }
 
@@ -397,6 +410,8 @@ void MainWindow::buildMenus() {
   file->addAction("&Open Session...", this, &MainWindow::chooseSession, QKeySequence::Open);
   file->addAction("Open &Project...", this, &MainWindow::chooseProject);
   file->addAction("Open &Demo", this, &MainWindow::openDemo);
+  file->addAction("Open &Model...", this, &MainWindow::chooseModel);
+  file->addAction("S&imulate Session...", this, &MainWindow::simulateDialog);
   recentMenu_ = file->addMenu("Open &Recent");
   rebuildRecentMenu();
   file->addSeparator();
@@ -468,6 +483,84 @@ void MainWindow::buildMenus() {
 void MainWindow::chooseSession() {
   const QString folder = QFileDialog::getExistingDirectory(this, "Open recorded session");
   if (!folder.isEmpty()) openSession(folder);
+}
+
+void MainWindow::chooseModel() {
+  if (!doc_->hasSession()) {
+    showError("Open a model", "open a session first: the model is what its events register onto");
+    return;
+  }
+  const QString file = QFileDialog::getOpenFileName(
+      this, "Open the tool's model", QString(),
+      "Meshes and clouds (*.stl *.obj *.ply *.off *.dae *.gltf *.glb *.3ds *.pcd);;All files (*)");
+  if (!file.isEmpty()) openModel(file);
+}
+
+void MainWindow::openModel(const QString& file) {
+  if (!doc_->hasSession()) return;
+  try {
+    LoadedModel model = loadModel(file.toStdString());
+    const PipelineParams params = doc_->params();
+    // The session stays; the document restarts on the new model with the same parameters.
+    doc_->setSession(sessionHolder_, std::move(model.cloud), std::move(model.mesh), doc_->folder(),
+                     file, true);
+    doc_->applyParams(params);
+    sceneFitted_ = false;
+    fillSummary();
+    refreshScene(true);
+    for (const auto& w : model.warnings) statusBar()->showMessage(QString::fromStdString(w), 10000);
+  } catch (const Error& e) {
+    emit loadFailed(QString::fromStdString(e.what()));
+    showError("Cannot open the model", QString::fromStdString(e.what()));
+  }
+}
+
+void MainWindow::simulateDialog() {
+  bool ok = false;
+  QStringList tools;
+  for (const auto& n : builtinToolNames()) tools << QString::fromStdString(n);
+  const QString tool = QInputDialog::getItem(this, "Simulate a session", "Tool:", tools, 0, false, &ok);
+  if (!ok) return;
+  const int trials = QInputDialog::getInt(this, "Simulate a session", "Trials:", 60, 1, 5000, 1, &ok);
+  if (!ok) return;
+  const int seed = QInputDialog::getInt(this, "Simulate a session", "Random seed:", 1, 0, 2147483647, 1, &ok);
+  if (!ok) return;
+  const QString folder = QFileDialog::getExistingDirectory(this, "Write the session into (an empty folder)");
+  if (folder.isEmpty()) return;
+  simulateSession(tool, trials, static_cast<std::uint64_t>(seed), folder + "/" + tool + "-seed" + QString::number(seed));
+}
+
+void MainWindow::simulateSession(const QString& tool, int trials, std::uint64_t seed, const QString& folder) {
+  statusBar()->showMessage("Simulating " + tool + " ...");
+  progress_->setVisible(true);
+  progress_->setRange(0, 100);
+  progress_->setFormat("simulate %p%");
+  auto* watcher = new QFutureWatcher<QString>(this);
+  QPointer<MainWindow> self(this);
+  connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher, folder] {
+    const QString error = watcher->result();
+    watcher->deleteLater();
+    progress_->setVisible(false);
+    if (!error.isEmpty()) {
+      emit loadFailed(error);
+      showError("Simulation failed", error);
+      return;
+    }
+    openSession(folder);
+  });
+  watcher->setFuture(QtConcurrent::run([=]() -> QString {
+    try {
+      SimulatorParams p;
+      p.trials = trials;
+      p.seed = seed;
+      writeSimulatedSession(builtinToolModel(tool.toStdString()), p, folder.toStdString(), [self](double f) {
+        if (self) QMetaObject::invokeMethod(self, [self, f] { if (self) self->progress_->setValue(static_cast<int>(100 * f)); }, Qt::QueuedConnection);
+      });
+      return QString();
+    } catch (const std::exception& e) {
+      return QString::fromStdString(e.what());
+    }
+  }));
 }
 
 void MainWindow::chooseProject() {
@@ -654,6 +747,7 @@ void MainWindow::rebuildRecentMenu() {
 void MainWindow::display(const Loaded& loaded) {
   std::unique_ptr<Project> project = std::move(pendingProject_);
   const bool seeded = project && !project->seed.empty();
+  sessionHolder_ = loaded.session;
   doc_->setSession(loaded.session, loaded.modelCloud, loaded.mesh, loaded.folder, loaded.modelFile,
                    /*registerWhenDetected=*/!seeded);
   if (project) {
@@ -818,6 +912,7 @@ void MainWindow::refreshScene(bool fitCamera) {
     view_->render();
   }
   refreshSelection();
+  if (view_->gizmoEnabled()) view_->placeGizmo();
 }
 
 void MainWindow::refreshSelection() {

@@ -7,6 +7,7 @@
 #include <QString>
 #include <memory>
 #include <optional>
+#include <cstdint>
 #include <vector>
 
 #include "model/Mesh.h"
@@ -47,6 +48,10 @@ class MainWindow : public QMainWindow {
   void openProject(const QString& file);
   // Atomic; returns false (after a dialog when interactive) on failure.
   bool saveProject(const QString& file);
+  // Replaces the open session's model (mesh or cloud); the session and parameters stay.
+  void openModel(const QString& file);
+  // Simulates a session of a built-in tool into `folder` in the background, then opens it.
+  void simulateSession(const QString& tool, int trials, std::uint64_t seed, const QString& folder);
   bool isLoading() const { return loading_; }
   // Off for scripted runs and tests: errors go to loadFailed only, with no modal dialog.
   void setInteractive(bool on) { interactive_ = on; }
@@ -77,6 +82,8 @@ class MainWindow : public QMainWindow {
   QWidget* buildRegistrationPanel();
   void chooseSession();
   void chooseProject();
+  void chooseModel();
+  void simulateDialog();
   bool saveProjectAs();
   void display(const Loaded& loaded);
   void fillSummary();
@@ -122,7 +129,8 @@ class MainWindow : public QMainWindow {
   bool wholeSession_ = false;
   bool trialChosen_ = false;  // the first detection of a session picked a trial to show
   std::optional<std::size_t> timelineTrial_;  // position in Session::trials
-  std::unique_ptr<Project> pendingProject_;  // applied once its session has loaded
+  std::unique_ptr<Project> pendingProject_;
+  std::shared_ptr<const Session> sessionHolder_;  // applied once its session has loaded
   QString projectFile_;
   // Pair picking: a click on an event point, then a click on the model.
   bool picking_ = false;

@@ -19,11 +19,12 @@ target_link_libraries(actuate_scene PUBLIC actuate_io PRIVATE actuate_warnings $
 vtk_module_autoinit(TARGETS actuate_scene MODULES ${ACTUATE_SCENE_VTK})
 
 find_package(Qt5 5.15 REQUIRED COMPONENTS Core Gui Widgets OpenGL)
-find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt)
+find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt InteractionWidgets)
 file(GLOB ACTUATE_WIDGETS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM ACTUATE_WIDGETS_SOURCES ${ACTUATE_SCENE_SOURCES})
 add_library(actuate_widgets STATIC ${ACTUATE_WIDGETS_SOURCES})
 set_target_properties(actuate_widgets PROPERTIES AUTOMOC ON)
 target_link_libraries(actuate_widgets PUBLIC actuate_scene Qt5::Widgets Qt5::OpenGL
-  VTK::GUISupportQt ${ACTUATE_SCENE_VTK} PRIVATE actuate_warnings)
-vtk_module_autoinit(TARGETS actuate_widgets MODULES VTK::GUISupportQt ${ACTUATE_SCENE_VTK})
+  VTK::GUISupportQt VTK::InteractionWidgets ${ACTUATE_SCENE_VTK} PRIVATE actuate_warnings)
+vtk_module_autoinit(TARGETS actuate_widgets MODULES VTK::GUISupportQt VTK::InteractionWidgets
+  ${ACTUATE_SCENE_VTK})

@@ -3,7 +3,14 @@
 #include <QMouseEvent>
 #include <QVBoxLayout>
 #include <QVTKOpenGLNativeWidget.h>
+#include <vtkBoxRepresentation.h>
+#include <vtkBoxWidget2.h>
+#include <vtkCallbackCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkMatrix4x4.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkTransform.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
@@ -17,6 +24,9 @@ struct ModelView::Internals {
   Scene scene;
   QPoint pressAt;
   bool pressed = false;
+  vtkSmartPointer<vtkBoxWidget2> gizmo;
+  vtkSmartPointer<vtkBoxRepresentation> gizmoRep;
+  vtkSmartPointer<vtkCallbackCommand> gizmoDone;
 };
 
 ModelView::ModelView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Internals>()) {
@@ -57,6 +67,53 @@ bool ModelView::eventFilter(QObject* watched, QEvent* event) {
 }
 
 void ModelView::render() { d_->window->Render(); }
+
+void ModelView::setGizmoEnabled(bool on) {
+  if (on && !d_->gizmo) {
+    d_->gizmoRep = vtkSmartPointer<vtkBoxRepresentation>::New();
+    d_->gizmoRep->SetPlaceFactor(1.15);
+    d_->gizmoRep->GetOutlineProperty()->SetColor(1.0, 0.85, 0.2);
+    d_->gizmoRep->GetOutlineProperty()->SetLineWidth(2);
+    d_->gizmo = vtkSmartPointer<vtkBoxWidget2>::New();
+    d_->gizmo->SetInteractor(d_->widget->interactor());
+    d_->gizmo->SetRepresentation(d_->gizmoRep);
+    d_->gizmo->SetScalingEnabled(false);  // rigid: move and turn only
+    d_->gizmo->SetCurrentRenderer(d_->scene.renderer());
+    d_->gizmoDone = vtkSmartPointer<vtkCallbackCommand>::New();
+    d_->gizmoDone->SetClientData(this);
+    d_->gizmoDone->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+      auto* view = static_cast<ModelView*>(self);
+      auto t = vtkSmartPointer<vtkTransform>::New();
+      view->d_->gizmoRep->GetTransform(t);
+      Eigen::Matrix4d m;
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m(r, c) = t->GetMatrix()->GetElement(r, c);
+      if (!m.isIdentity(1e-12)) emit view->gizmoMoved(m);
+    });
+    d_->gizmo->AddObserver(vtkCommand::EndInteractionEvent, d_->gizmoDone);
+  }
+  if (!d_->gizmo) return;
+  if (on) placeGizmo();
+  d_->gizmo->SetEnabled(on ? 1 : 0);
+  d_->window->Render();
+}
+
+bool ModelView::gizmoEnabled() const { return d_->gizmo && d_->gizmo->GetEnabled(); }
+
+void ModelView::placeGizmo() {
+  if (!d_->gizmoRep) return;
+  const SceneContent& c = d_->scene.content();
+  Eigen::AlignedBox3d box;
+  for (const auto* pts : {&c.T, &c.aPlus, &c.aMinus})
+    for (const auto& p : *pts) box.extend(p);
+  if (box.isEmpty()) return;
+  // A flat cloud still gets a box that can be grabbed.
+  const double pad = std::max(0.005, 0.02 * box.diagonal().norm());
+  double bounds[6] = {box.min().x() - pad, box.max().x() + pad, box.min().y() - pad,
+                      box.max().y() + pad, box.min().z() - pad, box.max().z() + pad};
+  d_->gizmoRep->PlaceWidget(bounds);
+  d_->window->Render();
+}
 
 void ModelView::saveSnapshot(const QString& file, int width, int height) {
   Scene copy;

@@ -194,8 +194,15 @@ struct Scene::Internals {
   }
 
   void clearActors() {
-    renderer->RemoveAllViewProps();
-    overlay->RemoveAllViewProps();
+    // Only what the scene added: a view's own props (an interaction widget) stay.
+    for (vtkProp* prop : {static_cast<vtkProp*>(model), static_cast<vtkProp*>(surface),
+                          static_cast<vtkProp*>(t), static_cast<vtkProp*>(aPlus),
+                          static_cast<vtkProp*>(aMinus), static_cast<vtkProp*>(functional),
+                          static_cast<vtkProp*>(peak), static_cast<vtkProp*>(pairs),
+                          static_cast<vtkProp*>(axes), static_cast<vtkProp*>(selection)})
+      if (prop) renderer->RemoveViewProp(prop);
+    for (vtkProp* prop : {static_cast<vtkProp*>(scalarBar), static_cast<vtkProp*>(legend)})
+      if (prop) overlay->RemoveViewProp(prop);
     model = surface = t = aPlus = aMinus = functional = peak = pairs = nullptr;
     scalarBar = nullptr;
     axes = nullptr;

@@ -237,6 +237,52 @@ TEST_F(MainWindowTest, AProjectSavesAndReopensParametersAndTransform) {
   EXPECT_FALSE(other.document()->isModified());
 }
 
+TEST_F(MainWindowTest, AGizmoDragMovesTheEventsAndIsOneUndoStep) {
+  Document* doc = window->document();
+  const Eigen::Matrix4d before = doc->transform();
+  window->view()->setGizmoEnabled(true);
+  EXPECT_TRUE(window->view()->gizmoEnabled());
+  Eigen::Affine3d motion = Eigen::Translation3d(0.01, 0, 0) * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ());
+  emit window->view()->gizmoMoved(motion.matrix());
+  EXPECT_TRUE(doc->transform().isApprox(motion.matrix() * before, 1e-12));
+  // The moved events are what the scene shows.
+  const Eigen::Vector3d p0 = doc->detection()->clouds.tactile.front().position;
+  EXPECT_TRUE(window->view()->scene().content().T.front().isApprox((doc->transform() * p0.homogeneous()).head<3>(), 1e-12));
+  doc->undoStack()->undo();
+  EXPECT_TRUE(doc->transform().isApprox(before, 1e-12));
+  window->view()->setGizmoEnabled(false);
+  EXPECT_FALSE(window->view()->gizmoEnabled());
+}
+
+TEST_F(MainWindowTest, AnotherModelReplacesTheModelAndKeepsTheSession) {
+  // The session's own mesh, sampled more densely.
+  const fs::path mesh = sessionFolder() / "drill.ply";
+  ASSERT_TRUE(fs::exists(mesh));
+  const std::size_t trials = window->document()->session()->trials.size();
+  window->openModel(QString::fromStdString(mesh.string()));
+  ASSERT_TRUE(waitFor([&] { return !window->document()->busy() && window->document()->density(); }));
+  EXPECT_EQ(window->document()->session()->trials.size(), trials);
+  EXPECT_EQ(window->document()->modelFile().toStdString(), mesh.string());
+  EXPECT_EQ(window->document()->density()->F.size(), window->document()->modelCloud().size());
+  // A file that is not a model: a message, and the model stays.
+  const std::size_t points = window->document()->modelCloud().size();
+  QSignalSpy failed(window.get(), &MainWindow::loadFailed);
+  window->openModel(QString::fromStdString((sessionFolder() / "session.json").string()));
+  EXPECT_EQ(failed.count(), 1);
+  EXPECT_EQ(window->document()->modelCloud().size(), points);
+}
+
+TEST_F(MainWindowTest, SimulatingASessionOpensIt) {
+  QSignalSpy loaded(window.get(), &MainWindow::sessionLoaded);
+  const fs::path folder = workDir() / "simulated-stapler";
+  window->simulateSession("stapler", 6, 3, QString::fromStdString(folder.string()));
+  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }));
+  ASSERT_TRUE(waitFor([&] { return !window->document()->busy() && window->document()->detection(); }));
+  EXPECT_EQ(window->document()->session()->trials.size(), 6u);
+  EXPECT_EQ(window->document()->session()->object, "stapler");
+  EXPECT_TRUE(fs::exists(folder / "ground_truth.json"));
+}
+
 }  // namespace
 }  // namespace actuate
 
