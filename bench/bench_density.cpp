@@ -1,5 +1,7 @@
-// Density on a 1,000,000-point model with 1,000 event points (d = 6 cm): the grid against brute
-// force. Brute force runs on a 10,000-point subset (a full run takes minutes); scale by 100.
+// Density on a 1,000,000-point model with 1,000 event points (d = 6 cm): the octree estimate
+// against brute force. Brute force runs on a 10,000-point subset (a full run takes over a
+// second); scale by 100. The fast estimate also runs on that subset, and must equal the brute
+// force there (the benchmark stops with an error if it does not).
 #include <benchmark/benchmark.h>
 
 #include "model/DensityEstimator.h"
@@ -32,6 +34,12 @@ const Data& data() {
   return d;
 }
 
+bool sameResult(const DensityResult& a, const DensityResult& b) {
+  return a.nPlus == b.nPlus && a.nMinus == b.nMinus && a.withEvidence == b.withEvidence &&
+         a.peak.index == b.peak.index && a.peak.highest == b.peak.highest &&
+         a.peak.votes == b.peak.votes;
+}
+
 void BM_DensityGrid(benchmark::State& state) {
   const Data& d = data();
   DensityParams p;
@@ -39,12 +47,33 @@ void BM_DensityGrid(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(estimateDensity(d.model, d.pos, d.neg, p).F.data());
   state.counters["model_points"] = static_cast<double>(d.model.size());
 }
-BENCHMARK(BM_DensityGrid)->Arg(1)->Arg(2)->ArgNames({"threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DensityGrid)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgNames({"threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_DensityGridSubset(benchmark::State& state) {
+  const Data& d = data();
+  DensityParams p;
+  p.threads = 1;
+  if (!sameResult(estimateDensity(d.subset, d.pos, d.neg, p),
+                  estimateDensityBruteForce(d.subset, d.pos, d.neg, p))) {
+    state.SkipWithError("the estimate differs from the brute force on the subset");
+    return;
+  }
+  for (auto _ : state)
+    benchmark::DoNotOptimize(estimateDensity(d.subset, d.pos, d.neg, p).F.data());
+  state.counters["model_points"] = static_cast<double>(d.subset.size());
+}
+BENCHMARK(BM_DensityGridSubset)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DensityBruteForceSubset(benchmark::State& state) {
   const Data& d = data();
   for (auto _ : state)
-    benchmark::DoNotOptimize(estimateDensityBruteForce(d.subset, d.pos, d.neg, DensityParams{}).F.data());
+    benchmark::DoNotOptimize(
+        estimateDensityBruteForce(d.subset, d.pos, d.neg, DensityParams{}).F.data());
   state.counters["model_points"] = static_cast<double>(d.subset.size());
 }
 BENCHMARK(BM_DensityBruteForceSubset)->Unit(benchmark::kMillisecond);

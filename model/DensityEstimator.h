@@ -40,7 +40,15 @@ struct DensityResult {
   DensityPeak peak;
 };
 
-// Uniform grid of cell size d over the event points; each model point checks its 27 cells.
+// Equals estimateDensityBruteForce exactly (counts, F and peak), in time that follows the
+// spheres of radius d around the events rather than model x events: the model, in chunks of
+// consecutive points, goes into octrees with tight bounding boxes; each event walks down them,
+// counting a node whose box lies wholly within d for all its points at once and dropping one
+// wholly beyond d, so only the leaves that a sphere cuts test their points one by one (with the
+// brute force's own test; box decisions are conservative, see DensityEstimator.cpp). The peak's
+// nearest model point of each A+ comes from the same trees, the one of the centre from one pass
+// over the model. Chunks go to params.threads threads. Non-finite model points count nothing
+// (as in the brute force); a non-finite event point is an error.
 DensityResult estimateDensity(const std::vector<Eigen::Vector3d>& modelPoints,
                               const std::vector<Eigen::Vector3d>& positives,
                               const std::vector<Eigen::Vector3d>& negatives,

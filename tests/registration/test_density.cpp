@@ -1,12 +1,64 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
 
 #include "model/DensityEstimator.h"
 #include "model/Error.h"
 #include "model/Random.h"
 
 using namespace actuate;
+
+namespace {
+
+// The fast estimate must equal the brute force exactly: counts, F (NaN where undefined) and peak.
+void expectSameResult(const DensityResult& a, const DensityResult& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_EQ(a.nPlus.size(), b.nPlus.size());
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < a.nPlus.size(); ++i)
+    if (a.nPlus[i] != b.nPlus[i] || a.nMinus[i] != b.nMinus[i]) {
+      if (++wrong <= 5)
+        ADD_FAILURE() << "point " << i << ": " << a.nPlus[i] << "/" << a.nMinus[i] << " against "
+                      << b.nPlus[i] << "/" << b.nMinus[i];
+    }
+  EXPECT_EQ(wrong, 0u);
+  for (std::size_t i = 0; i < a.F.size(); ++i)
+    if (!(a.F[i] == b.F[i] || (std::isnan(a.F[i]) && std::isnan(b.F[i])))) {
+      ADD_FAILURE() << "F differs at " << i;
+      break;
+    }
+  EXPECT_EQ(a.withEvidence, b.withEvidence);
+  EXPECT_EQ(a.peak.index, b.peak.index);
+  EXPECT_EQ(a.peak.highest, b.peak.highest);
+  EXPECT_EQ(a.peak.votes, b.peak.votes);
+}
+
+// estimateDensity with 1 and 2 threads against the brute force.
+void expectEqualsBruteForce(const std::vector<Eigen::Vector3d>& model,
+                            const std::vector<Eigen::Vector3d>& pos,
+                            const std::vector<Eigen::Vector3d>& neg, DensityParams p,
+                            const std::string& what) {
+  const DensityResult b = estimateDensityBruteForce(model, pos, neg, p);
+  for (int threads : {1, 2}) {
+    p.threads = threads;
+    expectSameResult(estimateDensity(model, pos, neg, p), b,
+                     what + ", threads " + std::to_string(threads));
+  }
+}
+
+// The benchmark's model: a tool-sized box surface (20 x 8 x 25 cm), events on it.
+Eigen::Vector3d onBoxSurface(Random& rng) {
+  Eigen::Vector3d p(rng.uniform(0, 0.2), rng.uniform(0, 0.08), rng.uniform(0, 0.25));
+  const int face = static_cast<int>(rng.index(3));
+  p[face] = (face == 0 ? 0.2 : face == 1 ? 0.08 : 0.25) * static_cast<double>(rng.index(2));
+  return p;
+}
+
+}  // namespace
 
 TEST(Density, CountsWithinRadiusAndLeavesNoEvidenceUndefined) {
   const std::vector<Eigen::Vector3d> model = {{0, 0, 0}, {0.05, 0, 0}, {1, 1, 1}};
@@ -17,7 +69,7 @@ TEST(Density, CountsWithinRadiusAndLeavesNoEvidenceUndefined) {
   EXPECT_EQ(r.nPlus[0], 2u);
   EXPECT_EQ(r.nMinus[0], 0u);  // the negative at 6.1 cm is outside
   EXPECT_FLOAT_EQ(r.F[0], 1.0f);
-  EXPECT_EQ(r.nPlus[1], 1u);   // (0, 0.059, 0) is 7.7 cm from (0.05, 0, 0)
+  EXPECT_EQ(r.nPlus[1], 1u);  // (0, 0.059, 0) is 7.7 cm from (0.05, 0, 0)
   EXPECT_EQ(r.nMinus[1], 1u);
   EXPECT_FLOAT_EQ(r.F[1], 0.5f);
   EXPECT_TRUE(std::isnan(r.F[2]));  // no evidence: undefined, not zero
@@ -29,9 +81,11 @@ TEST(Density, CountsWithinRadiusAndLeavesNoEvidenceUndefined) {
 TEST(Density, GridEqualsBruteForce) {
   Random rng(11);
   std::vector<Eigen::Vector3d> model, pos, neg;
-  for (int i = 0; i < 30000; ++i) model.emplace_back(rng.uniform(-0.15, 0.15), rng.uniform(-0.1, 0.1), rng.uniform(0, 0.2));
+  for (int i = 0; i < 30000; ++i)
+    model.emplace_back(rng.uniform(-0.15, 0.15), rng.uniform(-0.1, 0.1), rng.uniform(0, 0.2));
   for (int i = 0; i < 300; ++i)
-    (i % 3 ? neg : pos).emplace_back(rng.uniform(-0.15, 0.15), rng.uniform(-0.1, 0.1), rng.uniform(0, 0.2));
+    (i % 3 ? neg : pos)
+        .emplace_back(rng.uniform(-0.15, 0.15), rng.uniform(-0.1, 0.1), rng.uniform(0, 0.2));
   for (double d : {0.01, 0.06, 0.2}) {
     DensityParams p;
     p.radius = d;
@@ -82,4 +136,205 @@ TEST(Density, PeakStaysWithTheActuatingTouchesWhereFsMaximumDrifts) {
   DensityParams bad;
   bad.peakMinEvidence = 0;
   EXPECT_THROW(estimateDensity(model, pos, neg, bad), Error);
+}
+
+TEST(Density, BallBoundaryIsInclusiveOnAnExactLattice) {
+  // Coordinates k/64 make every difference, square and sum exact, so integer arithmetic is the
+  // reference, and many events lie exactly at distance d (3-4-5, 0-0-5, 0-3-4). The lattice
+  // also puts model points on the octree's cell boundaries (its grid halves the 0.5 m cube).
+  std::vector<Eigen::Vector3d> model;
+  std::vector<std::array<int, 3>> modelCells;
+  for (int x = 0; x <= 32; ++x)
+    for (int y = 0; y <= 32; ++y)
+      for (int z = 0; z <= 32; z += 2) {
+        model.emplace_back(x / 64.0, y / 64.0, z / 64.0);
+        modelCells.push_back({x, y, z});
+      }
+  Random rng(17);
+  std::vector<Eigen::Vector3d> pos, neg;
+  std::vector<std::array<int, 3>> posCells, negCells;
+  for (int i = 0; i < 400; ++i) {
+    // Clustered near one corner and spread over (and beyond) the lattice.
+    const int span = i < 200 ? 6 : 48, base = i < 200 ? 0 : -8;
+    const std::array<int, 3> c = {base + static_cast<int>(rng.index(span)),
+                                  base + static_cast<int>(rng.index(span)),
+                                  base + static_cast<int>(rng.index(span))};
+    (i % 3 ? neg : pos).emplace_back(c[0] / 64.0, c[1] / 64.0, c[2] / 64.0);
+    (i % 3 ? negCells : posCells).push_back(c);
+  }
+  for (int radius : {5, 3, 1}) {
+    DensityParams p;
+    p.radius = radius / 64.0;
+    auto within = [&](const std::array<int, 3>& a, const std::array<int, 3>& b) {
+      const int dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+      return dx * dx + dy * dy + dz * dz <= radius * radius;
+    };
+    std::size_t onBoundary = 0;
+    for (int threads : {1, 2}) {
+      p.threads = threads;
+      const DensityResult r = estimateDensity(model, pos, neg, p);
+      std::size_t wrong = 0;
+      for (std::size_t i = 0; i < model.size(); ++i) {
+        std::uint32_t np = 0, nm = 0;
+        for (const auto& e : posCells) np += within(e, modelCells[i]) ? 1 : 0;
+        for (const auto& e : negCells) nm += within(e, modelCells[i]) ? 1 : 0;
+        if (threads == 1)
+          for (const auto& e : posCells) {
+            const int dx = e[0] - modelCells[i][0], dy = e[1] - modelCells[i][1],
+                      dz = e[2] - modelCells[i][2];
+            onBoundary += dx * dx + dy * dy + dz * dz == radius * radius ? 1 : 0;
+          }
+        if (r.nPlus[i] != np || r.nMinus[i] != nm) ++wrong;
+      }
+      EXPECT_EQ(wrong, 0u) << "d = " << radius << "/64, threads " << threads;
+    }
+    EXPECT_GT(onBoundary, 100u) << "the case should hold events exactly at d";
+    expectEqualsBruteForce(model, pos, neg, p, "lattice d = " + std::to_string(radius) + "/64");
+  }
+}
+
+TEST(Density, EqualsBruteForceOnTheBenchmarkModel) {
+  // The benchmark's case (bench_density: 1,000,000 points on a box surface, 1,000 events,
+  // d = 6 cm) on a random 50,000-point subset of its model.
+  Random rng(5);
+  std::vector<Eigen::Vector3d> full, model, pos, neg;
+  for (int i = 0; i < 1000000; ++i) full.push_back(onBoxSurface(rng));
+  for (int i = 0; i < 1000; ++i) (i % 4 ? neg : pos).push_back(onBoxSurface(rng));
+  Random pick(6);
+  for (int i = 0; i < 50000; ++i) model.push_back(full[pick.index(full.size())]);
+  DensityParams p;
+  expectEqualsBruteForce(model, pos, neg, p, "box surface");
+  // Events exactly at d from model points along an axis (as exact as the sums allow).
+  std::vector<Eigen::Vector3d> atD;
+  for (int i = 0; i < 300; ++i) {
+    Eigen::Vector3d e = model[static_cast<std::size_t>(i) * 97];
+    e[i % 3] += (i % 2 ? p.radius : -p.radius);
+    atD.push_back(e);
+  }
+  expectEqualsBruteForce(model, atD, pos, p, "events at d from model points");
+  // All hardware threads and odd counts give the same.
+  const DensityResult one = estimateDensityBruteForce(model, pos, neg, p);
+  for (int threads : {0, 3, 7}) {
+    p.threads = threads;
+    expectSameResult(estimateDensity(model, pos, neg, p), one,
+                     "threads " + std::to_string(threads));
+  }
+}
+
+TEST(Density, EqualsBruteForceOnAModelMuchLargerThanD) {
+  // A 20 x 20 m floor with a low wall; events spread over it and clustered in a 5 cm patch.
+  Random rng(23);
+  std::vector<Eigen::Vector3d> model, pos, neg;
+  for (int i = 0; i < 40000; ++i)
+    model.emplace_back(rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(0, 0.002));
+  for (int i = 0; i < 10000; ++i)
+    model.emplace_back(rng.uniform(-10, 10), 3.0, rng.uniform(0, 0.5));
+  for (int i = 0; i < 20000; ++i)
+    model.emplace_back(rng.uniform(1, 1.1), rng.uniform(2, 2.1), rng.uniform(0, 0.002));
+  for (int i = 0; i < 400; ++i)
+    (i % 2 ? neg : pos)
+        .emplace_back(rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(-0.05, 0.05));
+  for (int i = 0; i < 600; ++i)
+    (i % 3 ? neg : pos)
+        .emplace_back(rng.uniform(1.03, 1.08), rng.uniform(2.03, 2.08), rng.uniform(-0.01, 0.01));
+  DensityParams p;
+  expectEqualsBruteForce(model, pos, neg, p, "large floor");
+  p.radius = 0.5;
+  expectEqualsBruteForce(model, pos, neg, p, "large floor, d = 0.5 m");
+}
+
+TEST(Density, EqualsBruteForceWithATinyRadius) {
+  // d far below the point spacing and far below the octree's finest cell: events on and next to
+  // model points, some exactly on them.
+  Random rng(29);
+  std::vector<Eigen::Vector3d> model, pos, neg;
+  for (int i = 0; i < 30000; ++i)
+    model.emplace_back(rng.uniform(0, 0.1), rng.uniform(0, 0.1), rng.uniform(0, 0.1));
+  for (double d : {1e-4, 1e-9}) {
+    pos.clear();
+    neg.clear();
+    for (int i = 0; i < 600; ++i) {
+      Eigen::Vector3d e = model[rng.index(model.size())];
+      if (i % 5) e += Eigen::Vector3d(rng.uniform(-d, d), rng.uniform(-d, d), rng.uniform(-d, d));
+      (i % 2 ? neg : pos).push_back(e);
+    }
+    DensityParams p;
+    p.radius = d;
+    p.peakMinEvidence = 1;
+    const DensityResult r = estimateDensity(model, pos, neg, p);
+    EXPECT_GE(r.withEvidence, 120u) << d;  // at least the events on model points
+    expectEqualsBruteForce(model, pos, neg, p, "d = " + std::to_string(d));
+  }
+}
+
+TEST(Density, NonFiniteAndFarModelPointsMatchBruteForce) {
+  // Non-finite model points count nothing (as in the brute force); points 1e308 away and a
+  // bounding box that overflows must not break the grid; duplicates fill one cell.
+  Random rng(31);
+  std::vector<Eigen::Vector3d> model;
+  for (int i = 0; i < 3000; ++i)
+    model.emplace_back(rng.uniform(0, 0.3), rng.uniform(0, 0.3), rng.uniform(0, 0.3));
+  for (int i = 0; i < 200; ++i) model.emplace_back(0.1, 0.1, 0.1);
+  const double inf = std::numeric_limits<double>::infinity();
+  model.emplace_back(NAN, 0, 0);
+  model.emplace_back(inf, 0.1, 0.1);
+  model.emplace_back(1.5e308, 0.1, 0.1);
+  model.emplace_back(-1.5e308, -1e300, 0.1);  // the box's width overflows
+  std::vector<Eigen::Vector3d> pos, neg;
+  for (int i = 0; i < 200; ++i)
+    (i % 2 ? neg : pos).emplace_back(rng.uniform(0, 0.3), rng.uniform(0, 0.3), rng.uniform(0, 0.3));
+  pos.emplace_back(1.5e308, 0.1, 0.1);
+  for (int i = 0; i < 5; ++i) pos.emplace_back(0.1, 0.1, 0.1005);  // nearest: 200 equal points
+  DensityParams p;
+  p.peakMinEvidence = 2;
+  expectEqualsBruteForce(model, pos, neg, p, "outliers");
+  const DensityResult r = estimateDensity(model, pos, neg, p);
+  EXPECT_EQ(r.nPlus[3200] + r.nMinus[3200], 0u);
+  EXPECT_TRUE(std::isnan(r.F[3201]));
+  EXPECT_EQ(r.nPlus[3202], 1u);  // the A+ at the far point itself
+  // Nothing finite at all, and no events at all.
+  const std::vector<Eigen::Vector3d> none = {{NAN, 0, 0}, {0, inf, 0}};
+  expectEqualsBruteForce(none, pos, neg, p, "no finite model point");
+  expectEqualsBruteForce(model, {}, {}, p, "no events");
+  EXPECT_THROW(estimateDensity(model, pos, {{0, 0, inf}}, p), Error);
+}
+
+TEST(Density, ChunksOfTheModelAgreeOnEqualDistances) {
+  // The model is split into chunks with a tree each (at least 20,000 points; with three threads
+  // 60,000 points make three). Three copies of one point set, one per chunk: each A+ has three
+  // nearest model points at the same distance, and like the brute force the peak must take the
+  // first.
+  Random rng(37);
+  std::vector<Eigen::Vector3d> once, model, pos, neg;
+  for (int i = 0; i < 20000; ++i)
+    once.emplace_back(rng.uniform(0, 0.2), rng.uniform(0, 0.2), rng.uniform(0, 0.01));
+  for (int copy = 0; copy < 3; ++copy) model.insert(model.end(), once.begin(), once.end());
+  for (int i = 0; i < 300; ++i)
+    (i % 3 ? neg : pos)
+        .emplace_back(rng.uniform(0, 0.2), rng.uniform(0, 0.2), rng.uniform(-0.01, 0.02));
+  for (int i = 0; i < 20; ++i)
+    pos.push_back(once[static_cast<std::size_t>(i) * 991]);  // on model points
+  DensityParams p;
+  p.peakMinEvidence = 1;
+  const DensityResult b = estimateDensityBruteForce(model, pos, neg, p);
+  for (int threads : {1, 2, 3, 4}) {
+    p.threads = threads;
+    expectSameResult(estimateDensity(model, pos, neg, p), b,
+                     "copies, threads " + std::to_string(threads));
+  }
+  ASSERT_GE(b.peak.highest, 0);
+  EXPECT_LT(b.peak.highest, 20000);
+}
+
+TEST(Density, EqualsBruteForceOverSeveralChunksOnOneThread) {
+  // More points than one chunk holds (2^18) on one thread; few events keep the brute force short.
+  Random rng(41);
+  std::vector<Eigen::Vector3d> model, pos, neg;
+  for (int i = 0; i < 300000; ++i) model.push_back(onBoxSurface(rng));
+  for (int i = 0; i < 60; ++i) (i % 3 ? neg : pos).push_back(onBoxSurface(rng));
+  DensityParams p;
+  p.peakMinEvidence = 2;
+  p.threads = 1;
+  expectSameResult(estimateDensity(model, pos, neg, p),
+                   estimateDensityBruteForce(model, pos, neg, p), "300,000 points");
 }
