@@ -191,6 +191,7 @@ void Document::startDetect() {
     watcher->deleteLater();
     if (generation == generation_) {
       if (r.value) {
+        ++counters_.detections;
         detection_ = *r.value;
         // The clouds changed: the registration's report describes the old ones (the transform
         // stays: a manual correction survives a threshold change).
@@ -240,6 +241,7 @@ void Document::startRegister() {
     watcher->deleteLater();
     if (generation == generation_) {
       if (r.value) {
+        ++counters_.registrations;
         registration_ = *r.value;
         emit registrationChanged();
         setTransform(r.value->transform, refine ? "Refine with ICP" : "Register (SAC-IA + ICP)");
@@ -281,6 +283,7 @@ void Document::startDensity() {
     watcher->deleteLater();
     if (generation == generation_) {
       if (r.value) {
+        ++counters_.densities;
         density_ = *r.value;
         emit densityChanged();
       } else {
@@ -319,10 +322,12 @@ void Document::startTimeline() {
     const Outcome<TrialTimeline> r = watcher->result();
     watcher->deleteLater();
     if (generation == generation_) {
-      if (r.value)
+      if (r.value) {
+        ++counters_.timelines;
         emit timelineReady(*r.value);
-      else
+      } else {
         emit failed("timeline", r.error);
+      }
     }
     finished();
   });

@@ -86,6 +86,12 @@ class Document : public QObject {
   void applyTransform(const Eigen::Matrix4d& transform);
   void applyPairs(std::vector<PointPair> pairs);
 
+  // How often each stage has run since the document was made (what a change recomputed).
+  struct Counters {
+    int detections = 0, registrations = 0, densities = 0, timelines = 0;
+  };
+  Counters counters() const { return counters_; }
+
   // Waits for the running and queued jobs (tests, and closing the window).
   void waitForIdle();
 
@@ -133,6 +139,7 @@ class Document : public QObject {
   bool registerRefine_ = false, registerAfterDetect_ = false;
   std::optional<std::pair<std::size_t, bool>> timelinePending_;
   std::shared_ptr<std::atomic<bool>> cancel_;
+  Counters counters_;
 };
 
 }  // namespace actuate

@@ -4,13 +4,84 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QVTKOpenGLNativeWidget.h>
+#include <QDir>
+#include <QFileInfo>
+#include <QProcess>
+#include <QStandardPaths>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "app/DemoSession.h"
 
 #include "actuate/Version.h"
 #include "app/Document.h"
 #include "app/MainWindow.h"
 
+namespace {
+
+bool haveDisplay() {
+  for (const char* v : {"DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM"})
+    if (const char* s = std::getenv(v); s && *s) return true;
+  return false;
+}
+
+// `actuate --demo` without a display: the same pipeline, headless, writing its results and a
+// snapshot (through Xvfb when it is installed), with actuate-cli from beside this executable.
+int headlessDemo(int argc, char** argv) {
+  QCoreApplication app(argc, argv);
+  QCoreApplication::setApplicationName("actuate");
+  QCoreApplication::setOrganizationName("Actuate");
+  const QString cache = QStandardPaths::writableLocation(QStandardPaths::CacheLocation);
+  const QString out = QDir::current().absoluteFilePath("actuate-demo");
+  std::fprintf(stderr, "actuate: no display: running the demo headless into %s\n",
+               out.toLocal8Bit().constData());
+  try {
+    const auto session = actuate::ensureDemoSession((cache + "/demo-drill").toStdString());
+    QString cli = QCoreApplication::applicationDirPath() + "/actuate-cli";
+    if (!QFileInfo(cli).isExecutable()) cli = QStandardPaths::findExecutable("actuate-cli");
+    if (cli.isEmpty()) {
+      std::fprintf(stderr, "actuate: actuate-cli is not installed beside actuate\n");
+      return 1;
+    }
+    QStringList args = {"process", QString::fromStdString(session.string()), "--out", out + "/result"};
+    QString program = cli;
+    const QString xvfb = QStandardPaths::findExecutable("xvfb-run");
+    if (!xvfb.isEmpty()) {
+      args << "--snapshot" << out + "/snapshot.png";
+      args.prepend(cli);
+      args = QStringList{"-a", "-s", "-screen 0 1280x1024x24"} + args;
+      program = xvfb;
+    } else {
+      std::fprintf(stderr, "actuate: xvfb-run is not installed: no snapshot (apt install xvfb)\n");
+    }
+    const int code = QProcess::execute(program, args);
+    if (code == 0)
+      std::fprintf(stderr, "actuate: results in %s/result%s\n", out.toLocal8Bit().constData(),
+                   xvfb.isEmpty() ? "" : (", snapshot " + out + "/snapshot.png").toLocal8Bit().constData());
+    return code == 0 ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "actuate: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  bool textOnly = false;  // --help and --version need no display
+  for (int i = 1; i < argc; ++i)
+    textOnly = textOnly || std::string(argv[i]) == "--help" || std::string(argv[i]) == "--version";
+  if (!haveDisplay() && !textOnly) {
+    for (int i = 1; i < argc; ++i)
+      if (std::string(argv[i]) == "--demo") return headlessDemo(argc, argv);
+    std::fprintf(stderr,
+                 "actuate: no display ($DISPLAY is not set): the workbench needs one. Without "
+                 "one, `actuate --demo` runs the demo headless, and actuate-cli does the rest "
+                 "(process, render under xvfb-run).\n");
+    return 1;
+  }
+  if (!haveDisplay()) setenv("QT_QPA_PLATFORM", "offscreen", 1);  // --help, --version
   // VTK needs its OpenGL format before the QApplication exists.
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication app(argc, argv);

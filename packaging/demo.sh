@@ -4,6 +4,12 @@ set -euo pipefail
 build="$1"
 out="$2"
 cli="$build/app/actuate-cli"
+# With a display the main job is the workbench on the demo; without one (or with
+# ACTUATE_HEADLESS=1) the same pipeline runs headless and writes its results and a snapshot.
+if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ] && [ -z "${ACTUATE_HEADLESS:-}" ] && [ -x "$build/app/actuate" ]; then
+  echo "== opening the workbench on the demo (ACTUATE_HEADLESS=1 for the headless run)"
+  exec "$build/app/actuate" --demo
+fi
 mkdir -p "$out"
 rm -rf "$out/session"
 echo "== simulating a 120-trial drill session (seed 1) into $out/session"

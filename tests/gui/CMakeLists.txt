@@ -13,4 +13,8 @@ if(ACTUATE_BUILD_GUI)
   set_tests_properties(gui.main_window PROPERTIES LABELS "gui;xvfb" TIMEOUT 300 RUN_SERIAL TRUE
     ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
 
+  # Without a display: --version, a clear refusal, and the headless demo (runs its own xvfb-run).
+  add_test(NAME gui.no_display COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_no_display.sh
+    $<TARGET_FILE:actuate> ${CMAKE_CURRENT_BINARY_DIR}/no-display ${PROJECT_VERSION})
+  set_tests_properties(gui.no_display PROPERTIES LABELS gui TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

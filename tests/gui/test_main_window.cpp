@@ -237,6 +237,40 @@ TEST_F(MainWindowTest, AProjectSavesAndReopensParametersAndTransform) {
   EXPECT_FALSE(other.document()->isModified());
 }
 
+TEST_F(MainWindowTest, ChangingDRecomputesOnlyTheDensity) {
+  Document* doc = window->document();
+  const Document::Counters before = doc->counters();
+  auto* d = qobject_cast<QDoubleSpinBox*>(window->parameters()->editor("Radius d m"));
+  ASSERT_NE(d, nullptr);
+  const std::size_t evidenceBefore = doc->density()->withEvidence;
+  d->setValue(0.02);
+  ASSERT_TRUE(waitFor([&] { return !doc->busy() && doc->counters().densities > before.densities; }));
+  const Document::Counters after = doc->counters();
+  EXPECT_EQ(after.detections, before.detections);
+  EXPECT_EQ(after.registrations, before.registrations);
+  EXPECT_EQ(after.densities, before.densities + 1);
+  // A smaller ball reaches fewer model points.
+  EXPECT_LT(doc->density()->withEvidence, evidenceBefore);
+}
+
+TEST_F(MainWindowTest, StopCancelsARegistrationAndKeepsTheTransform) {
+  Document* doc = window->document();
+  const Eigen::Matrix4d before = doc->transform();
+  PipelineParams p = doc->params();
+  p.registration.sacIterations = 200000;  // long enough to be stopped
+  doc->setParams(p, "SAC iterations");
+  QSignalSpy failed(doc, &Document::failed);
+  QSignalSpy progress(doc, &Document::progress);
+  doc->requestRegistration(false);
+  ASSERT_TRUE(waitFor([&] { return progress.count() > 0 || failed.count() > 0; }));
+  doc->cancel();
+  ASSERT_TRUE(waitFor([&] { return !doc->busy(); }));
+  ASSERT_GE(failed.count(), 1);
+  EXPECT_EQ(failed.last().at(0).toString(), "register");
+  EXPECT_EQ(failed.last().at(1).toString(), "cancelled");
+  EXPECT_TRUE(doc->transform().isApprox(before));
+}
+
 TEST_F(MainWindowTest, AGizmoDragMovesTheEventsAndIsOneUndoStep) {
   Document* doc = window->document();
   const Eigen::Matrix4d before = doc->transform();
