@@ -9,6 +9,7 @@
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QGridLayout>
 #include <QHBoxLayout>
@@ -37,6 +38,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "app/DemoSession.h"
 #include "app/Document.h"
@@ -134,8 +136,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), doc_(new Document
           });
   connect(doc_, &Document::paramsChanged, this, [this] { params_->setParams(doc_->params()); });
   connect(doc_, &Document::detectionChanged, this, [this] {
+    QElapsedTimer prof; prof.start();
     fillTrials();
+    if (qEnvironmentVariableIsSet("ACTUATE_PROFILE")) fprintf(stderr, "PROF fillTrials %.1f ms\n", prof.nsecsElapsed() / 1e6);
+    prof.restart();
     refreshScene(false);
+    if (qEnvironmentVariableIsSet("ACTUATE_PROFILE")) fprintf(stderr, "PROF refreshScene %.1f ms\n", prof.nsecsElapsed() / 1e6);
     // A freshly opened session shows its first actuated trial in the timeline.
     if (!trialChosen_ && selectedTrials().empty()) {
       trialChosen_ = true;
@@ -166,7 +172,19 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), doc_(new Document
     }
     showTactileAt(timeline_->cursorTime());
   });
-  connect(doc_, &Document::densityChanged, this, [this] { refreshScene(false); });
+  connect(doc_, &Document::densityChanged, this, [this] {
+    // Same model, new F: recolour in place (a full rebuild costs more than the density).
+    const DensityResult* density = doc_->density();
+    if (!sceneFitted_ || !density || density->F.size() != view_->scene().content().model.size()) {
+      refreshScene(false);
+      return;
+    }
+    std::optional<Eigen::Vector3d> peak;
+    if (density->peak.index >= 0)
+      peak = doc_->modelCloud().points[static_cast<std::size_t>(density->peak.index)];
+    view_->scene().setDensity(density->F, peak);
+    view_->render();
+  });
   connect(doc_, &Document::transformChanged, this, [this] { refreshScene(false); });
   connect(doc_, &Document::pairsChanged, this, [this] {
     refreshPairs();
@@ -232,9 +250,11 @@ QWidget* MainWindow::buildSessionPanel() {
   trials_->sortByColumn(kTrial, Qt::AscendingOrder);
   trials_->setSelectionBehavior(QAbstractItemView::SelectRows);
   trials_->verticalHeader()->setVisible(false);
-  trials_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  // Sized to the contents once a session opens, not on every refill (that measures every row).
+  trials_->horizontalHeader()->setSectionResizeMode(QHeaderView::Interactive);
   connect(filter_, &QLineEdit::textChanged, trialProxy_, &QSortFilterProxyModel::setFilterFixedString);
   connect(trials_->selectionModel(), &QItemSelectionModel::selectionChanged, this, [this] {
+    if (refilling_) return;  // the refill restores the selection; the scene follows it
     refreshSelection();
     requestTimeline();
   });
@@ -769,6 +789,7 @@ void MainWindow::display(const Loaded& loaded) {
   sceneFitted_ = false;
   timelineTrial_.reset();
   trialChosen_ = false;
+  columnsSized_ = false;
   timeline_->clear();
   heatmap_->clear();
   fillSummary();
@@ -786,6 +807,23 @@ void MainWindow::display(const Loaded& loaded) {
 void MainWindow::fillSummary() {
   const Session* session = doc_->session();
   if (!session) return;
+  // The session's own facts scan its data: once per session (and model), not per detection.
+  if (summaryFor_ != session || summaryModelPoints_ != doc_->modelCloud().size()) {
+    summaryFor_ = session;
+    summaryModelPoints_ = doc_->modelCloud().size();
+    summaryBase_ = sessionSummaryHtml();
+  }
+  QString html = summaryBase_;
+  if (const DetectionResult* d = doc_->detection())
+    html += QString("<br>detected: T %1, A+ %2, A- %3")
+                .arg(d->clouds.tactile.size())
+                .arg(d->clouds.positive.size())
+                .arg(d->clouds.negative.size());
+  summary_->setText(html);
+}
+
+QString MainWindow::sessionSummaryHtml() const {
+  const Session* session = doc_->session();
   const SessionSummary s = summarize(*session);
   QString arrays;
   for (const auto& a : s.arrays)
@@ -804,22 +842,28 @@ void MainWindow::fillSummary() {
     html += QString("<br>ground truth: %1 of %2 trials actuated").arg(s.groundTruthActuated).arg(s.trials);
   if (!doc_->modelCloud().empty())
     html += QString("<br>model: %1 points").arg(doc_->modelCloud().size());
-  if (const DetectionResult* d = doc_->detection())
-    html += QString("<br>detected: T %1, A+ %2, A- %3")
-                .arg(d->clouds.tactile.size())
-                .arg(d->clouds.positive.size())
-                .arg(d->clouds.negative.size());
   if (!s.warnings.empty()) html += QString("<br><font color='#c60'>%1 warning(s)</font>").arg(s.warnings.size());
-  summary_->setText(html);
+  return html;
 }
 
 void MainWindow::fillTrials() {
   const Session* session = doc_->session();
   const std::vector<int> selected = selectedTrials();
-  trialModel_->removeRows(0, trialModel_->rowCount());
-  if (!session) return;
+  if (!session) {
+    trialModel_->setRowCount(0);
+    return;
+  }
   const DetectionResult* d = doc_->detection();
-  std::vector<QList<QStandardItem*>> rows;
+  // Which cloud each trial's actuation point went to, looked up once.
+  std::map<int, QString> aPoints;
+  if (d) {
+    for (const auto& p : d->clouds.positive) aPoints[p.trial] = "A+";
+    for (const auto& p : d->clouds.negative) aPoints[p.trial] = "A-";
+  }
+  // Filled off the view and swapped in: one reset of the proxy instead of one per row.
+  auto* fresh = new QStandardItemModel(0, kColumns, this);
+  fresh->setHorizontalHeaderLabels({"trial", "touched", "actuated", "event s", "A point",
+                                    "touch s", "truth act.", "truth touched"});
   for (std::size_t i = 0; i < session->trials.size(); ++i) {
     QList<QStandardItem*> row;
     row << numberItem(session->trials[i].index, 0);
@@ -836,13 +880,7 @@ void MainWindow::fillTrials() {
       actuated = t.actuated ? "yes" : "no";
       if (t.actuated) eventTime = t.actuationTime;
     }
-    if (d) {
-      const int trialNo = session->trials[i].index;
-      for (const auto& p : d->clouds.positive)
-        if (p.trial == trialNo) aPoint = "A+";
-      for (const auto& p : d->clouds.negative)
-        if (p.trial == trialNo) aPoint = "A-";
-    }
+    if (const auto it = aPoints.find(session->trials[i].index); it != aPoints.end()) aPoint = it->second;
     row << textItem(touched) << textItem(actuated) << numberItem(eventTime, 3) << textItem(aPoint)
         << textItem(touchTimes);
     QString truthActuated, truthTouched;
@@ -852,9 +890,19 @@ void MainWindow::fillTrials() {
       for (const auto& n : g.touched) truthTouched += (truthTouched.isEmpty() ? "" : ",") + QString::fromStdString(n);
     }
     row << textItem(truthActuated) << textItem(truthTouched);
-    trialModel_->appendRow(row);
+    fresh->appendRow(row);
   }
+  QStandardItemModel* old = trialModel_;
+  trialModel_ = fresh;
+  trialProxy_->setSourceModel(fresh);
+  old->deleteLater();
+  refilling_ = true;
   for (int t : selected) selectTrial(t);
+  refilling_ = false;
+  if (!columnsSized_) {
+    trials_->resizeColumnsToContents();
+    columnsSized_ = true;
+  }
   fillSummary();
 }
 
@@ -904,18 +952,26 @@ void MainWindow::refreshScene(bool fitCamera) {
     for (const PointPair& p : doc_->pairs())
       c.pairs.push_back({(T * p.source.homogeneous()).head<3>(), p.target});
   }
+  const SceneContent& shown = view_->scene().content();
   if (fitCamera || !sceneFitted_) {
     view_->setContent(std::move(c));
     sceneFitted_ = doc_->hasSession();
+  } else if (shown.model.points == c.model.points && shown.functionalPoint == c.functionalPoint &&
+             shown.surface.has_value() == c.surface.has_value()) {
+    // Same model: only the events (and the density, when it came with them) change.
+    view_->scene().setEvents(std::move(c.T), std::move(c.aPlus), std::move(c.aMinus), std::move(c.pairs));
+    if (c.F.size() == shown.model.size() || c.F.empty()) view_->scene().setDensity(std::move(c.F), c.peak);
   } else {
     view_->scene().setContent(std::move(c));
-    view_->render();
   }
-  refreshSelection();
+  refreshSelection(false);
   if (view_->gizmoEnabled()) view_->placeGizmo();
+  view_->render();  // once: a frame costs tens of ms under software OpenGL
 }
 
-void MainWindow::refreshSelection() {
+void MainWindow::refreshSelection() { refreshSelection(true); }
+
+void MainWindow::refreshSelection(bool render) {
   std::vector<Eigen::Vector3d> points;
   const DetectionResult* d = doc_->detection();
   const std::vector<int> trials = selectedTrials();
@@ -927,7 +983,7 @@ void MainWindow::refreshSelection() {
           points.push_back((T * p.position.homogeneous()).head<3>());
   }
   view_->scene().setSelection(points);
-  view_->render();
+  if (render) view_->render();
 }
 
 void MainWindow::refreshRegistration() {

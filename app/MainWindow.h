@@ -90,6 +90,8 @@ class MainWindow : public QMainWindow {
   void fillTrials();
   void refreshScene(bool fitCamera);
   void refreshSelection();
+  void refreshSelection(bool render);
+  QString sessionSummaryHtml() const;
   void refreshRegistration();
   void refreshPairs();
   void onViewClicked(double x, double y);
@@ -127,7 +129,12 @@ class MainWindow : public QMainWindow {
   TimelineView* timeline_ = nullptr;
   TactileHeatmapView* heatmap_ = nullptr;
   bool wholeSession_ = false;
-  bool trialChosen_ = false;  // the first detection of a session picked a trial to show
+  bool trialChosen_ = false;
+  bool columnsSized_ = false;
+  bool refilling_ = false;
+  const Session* summaryFor_ = nullptr;
+  std::size_t summaryModelPoints_ = 0;
+  QString summaryBase_;  // the first detection of a session picked a trial to show
   std::optional<std::size_t> timelineTrial_;  // position in Session::trials
   std::unique_ptr<Project> pendingProject_;
   std::shared_ptr<const Session> sessionHolder_;  // applied once its session has loaded

@@ -26,3 +26,11 @@ if(ACTUATE_BUILD_GUI)
     ${ACTUATE_SCENE_VTK})
   vtk_module_autoinit(TARGETS bench_render MODULES ${ACTUATE_SCENE_VTK})
 endif()
+
+# bench_workbench: the workbench's response times on a long session (needs X: xvfb-run).
+if(ACTUATE_BUILD_GUI)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+  add_executable(bench_workbench bench_workbench.cpp)
+  target_link_libraries(bench_workbench PRIVATE actuate_gui Qt5::Test actuate_warnings)
+  target_compile_definitions(bench_workbench PRIVATE ACTUATE_BENCH_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+endif()

@@ -324,23 +324,7 @@ struct Scene::Internals {
     const double markerRadius = c.functionalRadius > 0 ? c.functionalRadius : 0.012 * modelSize();
     if (c.functionalPoint) functional = marker(*c.functionalPoint, markerRadius, kFunctionalColor);
     if (c.peak) peak = marker(*c.peak, markerRadius * 1.5, peakColor());
-    if (!c.pairs.empty()) {
-      auto points = Ptr<vtkPoints>::New();
-      auto lines = Ptr<vtkCellArray>::New();
-      for (const auto& p : c.pairs) {
-        const vtkIdType ids[2] = {points->InsertNextPoint(p.source.data()),
-                                  points->InsertNextPoint(p.target.data())};
-        lines->InsertNextCell(2, ids);
-      }
-      auto poly = Ptr<vtkPolyData>::New();
-      poly->SetPoints(points);
-      poly->SetLines(lines);
-      pairs = actorFor(poly);
-      pairs->GetProperty()->SetColor(kPairColor[0], kPairColor[1], kPairColor[2]);
-      pairs->GetProperty()->SetLineWidth(2.5);
-      pairs->GetProperty()->SetLighting(false);
-      renderer->AddActor(pairs);
-    }
+    buildPairs();
     scalarBar = Ptr<vtkScalarBarActor>::New();
     scalarBar->SetLookupTable(lut);
     scalarBar->SetNumberOfLabels(6);
@@ -380,6 +364,27 @@ struct Scene::Internals {
     renderer->AddActor(axes);
     buildSelection();
     applyStyle();
+  }
+
+  void buildPairs() {
+    if (pairs) renderer->RemoveActor(pairs);
+    pairs = nullptr;
+    if (content.pairs.empty()) return;
+    auto points = Ptr<vtkPoints>::New();
+    auto lines = Ptr<vtkCellArray>::New();
+    for (const auto& p : content.pairs) {
+      const vtkIdType ids[2] = {points->InsertNextPoint(p.source.data()),
+                                points->InsertNextPoint(p.target.data())};
+      lines->InsertNextCell(2, ids);
+    }
+    auto poly = Ptr<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetLines(lines);
+    pairs = actorFor(poly);
+    pairs->GetProperty()->SetColor(kPairColor[0], kPairColor[1], kPairColor[2]);
+    pairs->GetProperty()->SetLineWidth(2.5);
+    pairs->GetProperty()->SetLighting(false);
+    renderer->AddActor(pairs);
   }
 
   // Yellow rings round the selected events: wireframe spheres, sized from the model.
@@ -568,6 +573,54 @@ void Scene::setContent(SceneContent content) {
   if (content.peak && !content.peak->allFinite()) throw Error("scene: the peak is not finite");
   d_->content = std::move(content);
   d_->build();
+}
+
+void Scene::setEvents(std::vector<Eigen::Vector3d> T, std::vector<Eigen::Vector3d> aPlus,
+                      std::vector<Eigen::Vector3d> aMinus, std::vector<PointPair> pairs) {
+  checkFinite(T, "T");
+  checkFinite(aPlus, "A+");
+  checkFinite(aMinus, "A-");
+  SceneContent& c = d_->content;
+  c.T = std::move(T);
+  c.aPlus = std::move(aPlus);
+  c.aMinus = std::move(aMinus);
+  c.pairs = std::move(pairs);
+  for (vtkActor* a : {d_->t.Get(), d_->aPlus.Get(), d_->aMinus.Get()})
+    if (a) d_->renderer->RemoveActor(a);
+  d_->t = d_->eventActor(c.T, kTColor);
+  d_->aPlus = d_->eventActor(c.aPlus, kAPlusColor);
+  d_->aMinus = d_->eventActor(c.aMinus, kAMinusColor);
+  d_->buildPairs();
+  d_->applyStyle();
+}
+
+void Scene::setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak) {
+  SceneContent& c = d_->content;
+  if (!F.empty() && F.size() != c.model.size())
+    throw Error("scene: " + std::to_string(F.size()) + " values of F for " +
+                std::to_string(c.model.size()) + " model points");
+  if (peak && !peak->allFinite()) throw Error("scene: the peak is not finite");
+  c.F = std::move(F);
+  c.peak = peak;
+  d_->colorModel();
+  if (d_->modelPoly) d_->modelPoly->Modified();
+  if (d_->peak) d_->renderer->RemoveActor(d_->peak);
+  d_->peak = nullptr;
+  if (c.peak) {
+    const double radius = c.functionalRadius > 0 ? c.functionalRadius : 0.012 * d_->modelSize();
+    auto sphere = vtkSmartPointer<vtkSphereSource>::New();
+    sphere->SetCenter(c.peak->data());
+    sphere->SetRadius(radius * 1.5);
+    sphere->SetThetaResolution(24);
+    sphere->SetPhiResolution(16);
+    sphere->Update();
+    d_->peak = actorFor(sphere->GetOutput());
+    d_->peak->GetProperty()->SetRepresentationToWireframe();
+    d_->peak->GetProperty()->SetLineWidth(1.5);
+    d_->peak->GetProperty()->SetLighting(false);
+    d_->renderer->AddActor(d_->peak);
+  }
+  d_->applyStyle();  // visibility, the peak's colour, the legend's counts
 }
 
 void Scene::setStyle(const SceneStyle& style) {

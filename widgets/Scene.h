@@ -74,6 +74,13 @@ class Scene {
   // Replaces what is shown. Throws Error when F's size differs from the model's, or a point is not
   // finite. The camera is kept (call resetCamera to fit the new content).
   void setContent(SceneContent content);
+  // New event clouds and pairs for the same model (a re-detection, a moved transform): rebuilds
+  // only their actors. Throws Error for non-finite points.
+  void setEvents(std::vector<Eigen::Vector3d> T, std::vector<Eigen::Vector3d> aPlus,
+                 std::vector<Eigen::Vector3d> aMinus, std::vector<PointPair> pairs);
+  // A new density for the same model (a new d, or the events moved): recolours the points and
+  // moves the peak marker without rebuilding the rest. Throws Error when F's size differs.
+  void setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak);
   // Colours, sizes and visibility; cheap (no geometry is rebuilt unless the colour map changed).
   void setStyle(const SceneStyle& style);
   const SceneContent& content() const;
