@@ -1034,6 +1034,7 @@ void MainWindow::onViewClicked(double x, double y) {
     }
     doc_->addPair({*pickedSource_, doc_->modelCloud().points[*index]});
     pickedSource_.reset();
+    refreshSelection();
     pickPair_->setChecked(false);
     statusBar()->showMessage(QString("Pair added (%1 pairs)").arg(doc_->pairs().size()), 5000);
     return;
@@ -1047,6 +1048,9 @@ void MainWindow::onViewClicked(double x, double y) {
   const CloudPoint& p = cloud[pick->index];
   if (picking_) {
     pickedSource_ = p.position;
+    // The picked event point stays highlighted until its model point is picked.
+    view_->scene().setSelection({(doc_->transform() * p.position.homogeneous()).head<3>()});
+    view_->render();
     statusBar()->showMessage(QString("Pick pair: event point of trial %1; now click the model point").arg(p.trial));
     return;
   }
