@@ -200,6 +200,7 @@ void Document::startDetect() {
           registerAfterDetect_ = false;
           registerPending_ = true;
           registerRefine_ = false;
+          automaticRegistration_ = true;
         }
         emit detectionChanged();
       } else {
@@ -233,6 +234,8 @@ void Document::startRegister() {
   const std::optional<Eigen::Matrix4d> seed =
       registerRefine_ ? std::optional<Eigen::Matrix4d>(transform_) : std::nullopt;
   const bool refine = registerRefine_;
+  const bool automatic = automaticRegistration_;
+  automaticRegistration_ = false;
   QPointer<Document> self(this);
   auto cancel = cancel_;
   auto* watcher = new QFutureWatcher<Outcome<RegistrationResult>>(this);
@@ -244,7 +247,11 @@ void Document::startRegister() {
         ++counters_.registrations;
         registration_ = *r.value;
         emit registrationChanged();
+        const bool wasClean = undo_.isClean();
         setTransform(r.value->transform, refine ? "Refine with ICP" : "Register (SAC-IA + ICP)");
+        // The registration made on opening follows from the files and the defaults alone: it
+        // is no unsaved work (undo still takes it back).
+        if (automatic && wasClean) undo_.setClean();
       } else {
         emit failed("register", r.error);
       }

@@ -136,7 +136,7 @@ class Document : public QObject {
   int generation_ = 0;  // a new session makes results of older jobs stale
   Job running_ = Job::None;
   bool detectPending_ = false, densityPending_ = false, registerPending_ = false;
-  bool registerRefine_ = false, registerAfterDetect_ = false;
+  bool registerRefine_ = false, registerAfterDetect_ = false, automaticRegistration_ = false;
   std::optional<std::pair<std::size_t, bool>> timelinePending_;
   std::shared_ptr<std::atomic<bool>> cancel_;
   Counters counters_;

@@ -2,6 +2,10 @@
 
 #include <QApplication>
 #include <QCloseEvent>
+#include <QDateTime>
+#include <QDir>
+#include <QFile>
+#include <QTimer>
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
@@ -216,6 +220,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), doc_(new Document
   connect(view_, &ModelView::gizmoMoved, this, [this](const Eigen::Matrix4d& motion) {
     doc_->setTransform(motion * doc_->transform(), "Move event cloud (gizmo)");
   });
+
+  auto* autosave = new QTimer(this);
+  autosave->setInterval(30000);
+  connect(autosave, &QTimer::timeout, this, &MainWindow::autosaveNow);
+  autosave->start();
 
   statusBar()->showMessage("Ready. File > Open Session, or File > Open Demo.");
   QSettings settings;
@@ -680,8 +689,12 @@ void MainWindow::openProject(const QString& file) {
     showError("Cannot open project", QString::fromStdString(e.what()));
     return;
   }
-  projectFile_ = file;
-  addRecent("recent/projects", file);
+  if (recovered_) {
+    projectFile_.clear();  // "Save" asks where: the autosave is not the user's file
+  } else {
+    projectFile_ = file;
+    addRecent("recent/projects", file);
+  }
   openSession(QString::fromStdString(pendingProject_->session.string()));
 }
 
@@ -695,9 +708,49 @@ bool MainWindow::saveProject(const QString& file) {
   }
   projectFile_ = file;
   doc_->markSaved();
+  QFile::remove(autosavePath());
+  recovered_ = false;
   addRecent("recent/projects", file);
   statusBar()->showMessage("Saved " + file, 5000);
   return true;
+}
+
+QString MainWindow::autosavePath() {
+  return QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/autosave.actuate.json";
+}
+
+void MainWindow::autosaveNow() {
+  if (!doc_->hasSession() || !doc_->isModified()) return;
+  try {
+    QDir().mkpath(QFileInfo(autosavePath()).absolutePath());
+    writeProject(doc_->toProject(), autosavePath().toStdString());  // atomic, as every save
+  } catch (const Error& e) {
+    statusBar()->showMessage("Autosave failed: " + QString::fromStdString(e.what()), 10000);
+  }
+}
+
+bool MainWindow::hasAutosave() const { return QFileInfo::exists(autosavePath()); }
+
+void MainWindow::offerRecovery() {
+  if (!hasAutosave()) return;
+  if (interactive_) {
+    const auto answer = QMessageBox::question(
+        this, "Recover unsaved work",
+        "Actuate did not close cleanly last time. Open the unsaved project it kept (" +
+            QFileInfo(autosavePath()).lastModified().toString() + ")?",
+        QMessageBox::Open | QMessageBox::Discard, QMessageBox::Open);
+    if (answer != QMessageBox::Open) {
+      QFile::remove(autosavePath());
+      return;
+    }
+  }
+  recoverAutosave();
+}
+
+void MainWindow::recoverAutosave() {
+  if (!hasAutosave()) return;
+  recovered_ = true;
+  openProject(autosavePath());
 }
 
 bool MainWindow::saveProjectAs() {
@@ -727,6 +780,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
   settings.setValue("window/geometry", saveGeometry());
   settings.setValue("window/state", saveState());
   doc_->cancel();
+  QFile::remove(autosavePath());  // a clean close: nothing to recover
   event->accept();
 }
 
@@ -781,7 +835,12 @@ void MainWindow::display(const Loaded& loaded) {
     } else if (project->seed.transform) {
       doc_->applyTransform(*project->seed.transform);
     }
-    doc_->markSaved();
+    if (recovered_) {
+      // Unsaved, as it was: one undoable step holds the recovered state.
+      doc_->setParams(doc_->params(), "Recovered unsaved changes");
+    } else {
+      doc_->markSaved();
+    }
   } else {
     projectFile_.clear();
   }

@@ -48,6 +48,14 @@ class MainWindow : public QMainWindow {
   void openProject(const QString& file);
   // Atomic; returns false (after a dialog when interactive) on failure.
   bool saveProject(const QString& file);
+  // Autosave of an unsaved project (every 30 s while it has changes), offered back after a
+  // crash: the file exists only while changes are unsaved; a save or a clean close removes it.
+  static QString autosavePath();
+  void autosaveNow();
+  bool hasAutosave() const;
+  // Opens the autosaved project (its changes stay unsaved). Interactive: asks first.
+  void offerRecovery();
+  void recoverAutosave();
   // Replaces the open session's model (mesh or cloud); the session and parameters stay.
   void openModel(const QString& file);
   // Simulates a session of a built-in tool into `folder` in the background, then opens it.
@@ -132,6 +140,7 @@ class MainWindow : public QMainWindow {
   bool trialChosen_ = false;
   bool columnsSized_ = false;
   bool refilling_ = false;
+  bool recovered_ = false;  // the open project came from the autosave
   const Session* summaryFor_ = nullptr;
   std::size_t summaryModelPoints_ = 0;
   QString summaryBase_;  // the first detection of a session picked a trial to show

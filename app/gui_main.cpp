@@ -145,6 +145,9 @@ int main(int argc, char** argv) {
     });
   }
   const QStringList args = parser.positionalArguments();
+  // After a crash: the unsaved project kept by the autosave, offered back (a plain start only).
+  if (!parser.isSet(demo) && args.isEmpty() && !parser.isSet(quitAfter) && !parser.isSet(screenshot))
+    QTimer::singleShot(0, &window, [&window] { window.offerRecovery(); });
   if (parser.isSet(demo))
     QTimer::singleShot(0, &window, &actuate::MainWindow::openDemo);
   else if (!args.isEmpty())

@@ -4,6 +4,7 @@
 
 #include <QApplication>
 #include <QDoubleSpinBox>
+#include <QFile>
 #include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QSortFilterProxyModel>
@@ -269,6 +270,32 @@ TEST_F(MainWindowTest, StopCancelsARegistrationAndKeepsTheTransform) {
   EXPECT_EQ(failed.last().at(0).toString(), "register");
   EXPECT_EQ(failed.last().at(1).toString(), "cancelled");
   EXPECT_TRUE(doc->transform().isApprox(before));
+}
+
+TEST_F(MainWindowTest, AnAutosaveIsOfferedBackAfterACrash) {
+  QFile::remove(MainWindow::autosavePath());
+  Document* doc = window->document();
+  window->autosaveNow();
+  EXPECT_FALSE(window->hasAutosave()) << "nothing unsaved, nothing to keep";
+  PipelineParams p = doc->params();
+  p.density.radius = 0.04;
+  doc->setParams(p, "Radius d m");
+  ASSERT_TRUE(waitFor([&] { return !doc->busy(); }));
+  window->autosaveNow();
+  ASSERT_TRUE(window->hasAutosave());
+  EXPECT_DOUBLE_EQ(readProject(MainWindow::autosavePath().toStdString()).parameters.density.radius, 0.04);
+  window.reset();  // a crash: the window goes without being closed
+
+  MainWindow next;
+  next.setInteractive(false);
+  ASSERT_TRUE(next.hasAutosave());
+  QSignalSpy loaded(&next, &MainWindow::sessionLoaded);
+  next.offerRecovery();
+  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && !next.document()->busy(); }));
+  EXPECT_DOUBLE_EQ(next.document()->params().density.radius, 0.04);
+  EXPECT_TRUE(next.document()->isModified()) << "recovered changes are still unsaved";
+  ASSERT_TRUE(next.saveProject(QString::fromStdString((workDir() / "rescued.actuate.json").string())));
+  EXPECT_FALSE(next.hasAutosave()) << "a save removes the autosave";
 }
 
 TEST_F(MainWindowTest, AGizmoDragMovesTheEventsAndIsOneUndoStep) {
