@@ -30,7 +30,49 @@ struct Outcome {
   QString error;
 };
 
+// A progress callback for the worker: forwards fractions to the GUI thread as progress(stage)
+// and tells the job to stop once `cancel` is set.
+std::function<bool(double)> progressReporter(Document* doc, const QString& stage,
+                                             std::shared_ptr<std::atomic<bool>> cancel) {
+  QPointer<Document> self(doc);
+  return [self, stage, cancel](double f) {
+    if (self)
+      QMetaObject::invokeMethod(self, [self, stage, f] { if (self) emit self->progress(stage, f); },
+                                Qt::QueuedConnection);
+    return !cancel->load();
+  };
+}
+
 }  // namespace
+
+template <typename T, typename Work, typename Apply>
+void Document::runJob(Job job, Work work, Apply apply) {
+  running_ = job;
+  const int generation = generation_;
+  static const char* const stages[] = {"", "detect", "register", "density", "timeline"};
+  const QString stage = stages[static_cast<int>(job)];
+  auto* watcher = new QFutureWatcher<Outcome<T>>(this);
+  connect(watcher, &QFutureWatcher<Outcome<T>>::finished, this, [=] {
+    Outcome<T> r = watcher->result();
+    watcher->deleteLater();
+    if (generation == generation_) {  // a result for a session since replaced is dropped
+      if (r.value)
+        apply(std::move(*r.value));
+      else
+        emit failed(stage, r.error);
+    }
+    finished();
+  });
+  watcher->setFuture(QtConcurrent::run(pool_, [work]() -> Outcome<T> {
+    Outcome<T> out;
+    try {
+      out.value = work();
+    } catch (const std::exception& e) {
+      out.error = QString::fromStdString(e.what());
+    }
+    return out;
+  }));
+}
 
 Document::Document(QObject* parent) : QObject(parent), pool_(new QThreadPool(this)) {
   pool_->setMaxThreadCount(1);  // one job at a time: the engine's caches are not thread-safe
@@ -178,21 +220,15 @@ void Document::finished() {
 
 void Document::startDetect() {
   detectPending_ = false;
-  running_ = Job::Detect;
   cancel_ = std::make_shared<std::atomic<bool>>(false);
-  const int generation = generation_;
   auto engine = engine_;
   const DetectionParams params = params_.detection;
-  QPointer<Document> self(this);
-  auto cancel = cancel_;
-  auto* watcher = new QFutureWatcher<Outcome<DetectionResult>>(this);
-  connect(watcher, &QFutureWatcher<Outcome<DetectionResult>>::finished, this, [=] {
-    const Outcome<DetectionResult> r = watcher->result();
-    watcher->deleteLater();
-    if (generation == generation_) {
-      if (r.value) {
+  auto progress = progressReporter(this, "detect", cancel_);
+  runJob<DetectionResult>(
+      Job::Detect, [=] { return engine->detector.detect(params, progress); },
+      [this](DetectionResult result) {
         ++counters_.detections;
-        detection_ = *r.value;
+        detection_ = std::move(result);
         // The clouds changed: the registration's report describes the old ones (the transform
         // stays: a manual correction survives a threshold change).
         densityPending_ = true;
@@ -203,31 +239,12 @@ void Document::startDetect() {
           automaticRegistration_ = true;
         }
         emit detectionChanged();
-      } else {
-        emit failed("detect", r.error);
-      }
-    }
-    finished();
-  });
-  watcher->setFuture(QtConcurrent::run(pool_, [=]() -> Outcome<DetectionResult> {
-    Outcome<DetectionResult> out;
-    try {
-      out.value = engine->detector.detect(params, [=](double f) {
-        if (self) QMetaObject::invokeMethod(self, [=] { if (self) emit self->progress("detect", f); }, Qt::QueuedConnection);
-        return !cancel->load();
       });
-    } catch (const std::exception& e) {
-      out.error = QString::fromStdString(e.what());
-    }
-    return out;
-  }));
 }
 
 void Document::startRegister() {
   registerPending_ = false;
-  running_ = Job::Register;
   cancel_ = std::make_shared<std::atomic<bool>>(false);
-  const int generation = generation_;
   auto engine = engine_;
   const RegistrationParams params = params_.registration;
   const PointCloud source = combinedEventCloud(detection_->clouds);
@@ -236,78 +253,41 @@ void Document::startRegister() {
   const bool refine = registerRefine_;
   const bool automatic = automaticRegistration_;
   automaticRegistration_ = false;
-  QPointer<Document> self(this);
-  auto cancel = cancel_;
-  auto* watcher = new QFutureWatcher<Outcome<RegistrationResult>>(this);
-  connect(watcher, &QFutureWatcher<Outcome<RegistrationResult>>::finished, this, [=] {
-    const Outcome<RegistrationResult> r = watcher->result();
-    watcher->deleteLater();
-    if (generation == generation_) {
-      if (r.value) {
+  auto progress = progressReporter(this, "register", cancel_);
+  runJob<RegistrationResult>(
+      Job::Register,
+      [=] {
+        if (!engine->targetSet) {
+          engine->registration.setTarget(*engine->model);
+          engine->targetSet = true;
+        }
+        return engine->registration.align(source, params, seed ? &*seed : nullptr, progress);
+      },
+      [this, refine, automatic](RegistrationResult result) {
         ++counters_.registrations;
-        registration_ = *r.value;
+        registration_ = result;
         emit registrationChanged();
         const bool wasClean = undo_.isClean();
-        setTransform(r.value->transform, refine ? "Refine with ICP" : "Register (SAC-IA + ICP)");
+        setTransform(result.transform, refine ? "Refine with ICP" : "Register (SAC-IA + ICP)");
         // The registration made on opening follows from the files and the defaults alone: it
         // is no unsaved work (undo still takes it back).
         if (automatic && wasClean) undo_.setClean();
-      } else {
-        emit failed("register", r.error);
-      }
-    }
-    finished();
-  });
-  watcher->setFuture(QtConcurrent::run(pool_, [=]() -> Outcome<RegistrationResult> {
-    Outcome<RegistrationResult> out;
-    try {
-      if (!engine->targetSet) {
-        engine->registration.setTarget(*engine->model);
-        engine->targetSet = true;
-      }
-      out.value = engine->registration.align(source, params, seed ? &*seed : nullptr, [=](double f) {
-        if (self) QMetaObject::invokeMethod(self, [=] { if (self) emit self->progress("register", f); }, Qt::QueuedConnection);
-        return !cancel->load();
       });
-    } catch (const std::exception& e) {
-      out.error = QString::fromStdString(e.what());
-    }
-    return out;
-  }));
 }
 
 void Document::startDensity() {
   densityPending_ = false;
-  running_ = Job::Density;
-  const int generation = generation_;
   auto engine = engine_;
   const DensityParams params = params_.density;
   const auto positives = transformPoints(detection_->clouds.positive, transform_);
   const auto negatives = transformPoints(detection_->clouds.negative, transform_);
-  auto* watcher = new QFutureWatcher<Outcome<DensityResult>>(this);
-  connect(watcher, &QFutureWatcher<Outcome<DensityResult>>::finished, this, [=] {
-    const Outcome<DensityResult> r = watcher->result();
-    watcher->deleteLater();
-    if (generation == generation_) {
-      if (r.value) {
+  runJob<DensityResult>(
+      Job::Density, [=] { return estimateDensity(engine->model->points, positives, negatives, params); },
+      [this](DensityResult result) {
         ++counters_.densities;
-        density_ = *r.value;
+        density_ = std::move(result);
         emit densityChanged();
-      } else {
-        emit failed("density", r.error);
-      }
-    }
-    finished();
-  });
-  watcher->setFuture(QtConcurrent::run(pool_, [=]() -> Outcome<DensityResult> {
-    Outcome<DensityResult> out;
-    try {
-      out.value = estimateDensity(engine->model->points, positives, negatives, params);
-    } catch (const std::exception& e) {
-      out.error = QString::fromStdString(e.what());
-    }
-    return out;
-  }));
+      });
 }
 
 void Document::requestTimeline(std::size_t trial, bool wholeSession) {
@@ -319,34 +299,18 @@ void Document::requestTimeline(std::size_t trial, bool wholeSession) {
 void Document::startTimeline() {
   const auto [trial, whole] = *timelinePending_;
   timelinePending_.reset();
-  running_ = Job::Timeline;
-  const int generation = generation_;
   auto engine = engine_;
   const DetectionParams params = params_.detection;
   auto detection = std::make_shared<const DetectionResult>(*detection_);
-  auto* watcher = new QFutureWatcher<Outcome<TrialTimeline>>(this);
-  connect(watcher, &QFutureWatcher<Outcome<TrialTimeline>>::finished, this, [=] {
-    const Outcome<TrialTimeline> r = watcher->result();
-    watcher->deleteLater();
-    if (generation == generation_) {
-      if (r.value) {
+  runJob<TrialTimeline>(
+      Job::Timeline,
+      [=, trial = trial, whole = whole] {
+        return buildTrialTimeline(*engine->session, engine->detector, params, *detection, trial, whole);
+      },
+      [this](TrialTimeline timeline) {
         ++counters_.timelines;
-        emit timelineReady(*r.value);
-      } else {
-        emit failed("timeline", r.error);
-      }
-    }
-    finished();
-  });
-  watcher->setFuture(QtConcurrent::run(pool_, [=]() -> Outcome<TrialTimeline> {
-    Outcome<TrialTimeline> out;
-    try {
-      out.value = buildTrialTimeline(*engine->session, engine->detector, params, *detection, trial, whole);
-    } catch (const std::exception& e) {
-      out.error = QString::fromStdString(e.what());
-    }
-    return out;
-  }));
+        emit timelineReady(timeline);
+      });
 }
 
 Project Document::toProject(const QString& output) const {

@@ -117,6 +117,10 @@ class Document : public QObject {
   void startRegister();
   void startDensity();
   void startTimeline();
+  // Runs `work` (returning T) on the worker; `apply(T)` takes its result on the GUI thread, an
+  // exception becomes failed(stage, message). Either way the next queued job starts.
+  template <typename T, typename Work, typename Apply>
+  void runJob(Job job, Work work, Apply apply);
   void finished();
 
   std::shared_ptr<const Session> session_;

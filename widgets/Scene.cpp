@@ -252,6 +252,26 @@ struct Scene::Internals {
     return actor;
   }
 
+  // Markers: wireframe spheres, so the density under them stays visible.
+  Ptr<vtkActor> marker(const Eigen::Vector3d& at, double radius, const double* color) {
+    auto sphere = Ptr<vtkSphereSource>::New();
+    sphere->SetCenter(at.data());
+    sphere->SetRadius(radius);
+    sphere->SetThetaResolution(24);
+    sphere->SetPhiResolution(16);
+    sphere->Update();
+    auto actor = actorFor(sphere->GetOutput());
+    actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+    actor->GetProperty()->SetRepresentationToWireframe();
+    actor->GetProperty()->SetLineWidth(1.5);
+    actor->GetProperty()->SetLighting(false);
+    renderer->AddActor(actor);
+    return actor;
+  }
+  double markerRadius() const {
+    return content.functionalRadius > 0 ? content.functionalRadius : 0.012 * modelSize();
+  }
+
   double modelSize() const {
     const Eigen::AlignedBox3d box = content.model.bounds();
     return box.isEmpty() ? 0.1 : std::max(box.diagonal().norm(), 1e-6);
@@ -305,25 +325,8 @@ struct Scene::Internals {
     t = eventActor(c.T, kTColor);
     aPlus = eventActor(c.aPlus, kAPlusColor);
     aMinus = eventActor(c.aMinus, kAMinusColor);
-    // Markers: wireframe spheres, so the density under them stays visible.
-    auto marker = [&](const Eigen::Vector3d& at, double radius, const double* color) {
-      auto sphere = Ptr<vtkSphereSource>::New();
-      sphere->SetCenter(at.data());
-      sphere->SetRadius(radius);
-      sphere->SetThetaResolution(24);
-      sphere->SetPhiResolution(16);
-      sphere->Update();
-      auto actor = actorFor(sphere->GetOutput());
-      actor->GetProperty()->SetColor(color[0], color[1], color[2]);
-      actor->GetProperty()->SetRepresentationToWireframe();
-      actor->GetProperty()->SetLineWidth(1.5);
-      actor->GetProperty()->SetLighting(false);
-      renderer->AddActor(actor);
-      return actor;
-    };
-    const double markerRadius = c.functionalRadius > 0 ? c.functionalRadius : 0.012 * modelSize();
-    if (c.functionalPoint) functional = marker(*c.functionalPoint, markerRadius, kFunctionalColor);
-    if (c.peak) peak = marker(*c.peak, markerRadius * 1.5, peakColor());
+    if (c.functionalPoint) functional = marker(*c.functionalPoint, markerRadius(), kFunctionalColor);
+    if (c.peak) peak = marker(*c.peak, markerRadius() * 1.5, peakColor());
     buildPairs();
     scalarBar = Ptr<vtkScalarBarActor>::New();
     scalarBar->SetLookupTable(lut);
@@ -606,20 +609,7 @@ void Scene::setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak
   if (d_->modelPoly) d_->modelPoly->Modified();
   if (d_->peak) d_->renderer->RemoveActor(d_->peak);
   d_->peak = nullptr;
-  if (c.peak) {
-    const double radius = c.functionalRadius > 0 ? c.functionalRadius : 0.012 * d_->modelSize();
-    auto sphere = vtkSmartPointer<vtkSphereSource>::New();
-    sphere->SetCenter(c.peak->data());
-    sphere->SetRadius(radius * 1.5);
-    sphere->SetThetaResolution(24);
-    sphere->SetPhiResolution(16);
-    sphere->Update();
-    d_->peak = actorFor(sphere->GetOutput());
-    d_->peak->GetProperty()->SetRepresentationToWireframe();
-    d_->peak->GetProperty()->SetLineWidth(1.5);
-    d_->peak->GetProperty()->SetLighting(false);
-    d_->renderer->AddActor(d_->peak);
-  }
+  if (c.peak) d_->peak = d_->marker(*c.peak, d_->markerRadius() * 1.5, d_->peakColor());
   d_->applyStyle();  // visibility, the peak's colour, the legend's counts
 }
 
