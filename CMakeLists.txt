@@ -13,6 +13,7 @@ endif()
 option(ACTUATE_BUILD_TESTS "Build the test suite" ON)
 option(ACTUATE_BUILD_BENCH "Build the benchmarks" ON)
 option(ACTUATE_BUILD_GUI "Build the Qt/VTK layers (widgets, actuate)" ON)
+option(ACTUATE_BUILD_FUZZ "Build the libFuzzer targets (clang; see docs/fuzzing.md)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -21,7 +22,8 @@ endif()
 
 # Warnings for our own targets only (third-party headers come in as SYSTEM).
 add_library(actuate_warnings INTERFACE)
-target_compile_options(actuate_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+target_compile_options(actuate_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>
   -Wnon-virtual-dtor -Wno-psabi)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

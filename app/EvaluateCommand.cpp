@@ -66,7 +66,7 @@ Json readReport(const fs::path& file) {
   ss << in.rdbuf();
   try {
     return Json::parse(ss.str());
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse errors, and numbers too large for a double
     throw FileError(file.string(), 0, "", std::string("invalid JSON: ") + e.what());
   }
 }

@@ -130,6 +130,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), doc_(new Document
   statusBar()->addPermanentWidget(progress_);
   statusBar()->addPermanentWidget(stop_);
   connect(stop_, &QPushButton::clicked, doc_, &Document::cancel);
+  connect(stop_, &QPushButton::clicked, this, &MainWindow::stopLoading);
 
   buildMenus();
 
@@ -525,10 +526,65 @@ void MainWindow::chooseModel() {
   if (!file.isEmpty()) openModel(file);
 }
 
+std::function<bool(double)> MainWindow::loadProgress() {
+  loadCancel_ = std::make_shared<std::atomic<bool>>(false);
+  stop_->setToolTip("Stop reading the file");
+  stop_->setVisible(true);
+  QPointer<MainWindow> self(this);
+  auto cancel = loadCancel_;
+  // Called on the reading thread: the bar is updated on the GUI thread, at most once a percent.
+  auto last = std::make_shared<std::atomic<int>>(-1);
+  return [self, cancel, last](double f) {
+    const int percent = static_cast<int>(std::lround(100 * std::clamp(f, 0.0, 1.0)));
+    if (last->exchange(percent) != percent)
+      QMetaObject::invokeMethod(
+          self, [self, percent] {
+            if (!self || !self->loading_) return;
+            self->progress_->setRange(0, 100);
+            self->progress_->setFormat("model %p%");
+            self->progress_->setValue(percent);
+          },
+          Qt::QueuedConnection);
+    return !cancel->load();
+  };
+}
+
+void MainWindow::stopLoading() {
+  if (loading_ && loadCancel_) loadCancel_->store(true);
+}
+
 void MainWindow::openModel(const QString& file) {
-  if (!doc_->hasSession()) return;
-  try {
-    LoadedModel model = loadModel(file.toStdString());
+  if (!doc_->hasSession() || loading_) return;
+  loading_ = true;
+  statusBar()->showMessage("Reading " + file + " ...");
+  progress_->setVisible(true);
+  progress_->setRange(0, 0);
+  progress_->setFormat("model");
+  ModelLoadOptions options;
+  options.progress = loadProgress();
+  // A million-face mesh takes seconds: it is read on a pool thread (the parser itself in a child
+  // process, io/IsolatedRead.h), and the window stays live.
+  using Result = std::pair<std::shared_ptr<LoadedModel>, QString>;
+  auto* watcher = new QFutureWatcher<Result>(this);
+  connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, file] {
+    const Result r = watcher->result();
+    watcher->deleteLater();
+    loading_ = false;
+    stop_->setVisible(false);
+    stop_->setToolTip("Stop the running registration");
+    progress_->setRange(0, 100);
+    progress_->setVisible(false);
+    if (!r.first) {
+      if (r.second == "cancelled") {
+        statusBar()->showMessage("Stopped reading " + file + "; the model is unchanged", 10000);
+        return;
+      }
+      emit loadFailed(r.second);
+      showError("Cannot open the model", r.second);
+      return;
+    }
+    if (!doc_->hasSession()) return;
+    LoadedModel& model = *r.first;
     const PipelineParams params = doc_->params();
     // The session stays; the document restarts on the new model with the same parameters.
     doc_->setSession(sessionHolder_, std::move(model.cloud), std::move(model.mesh), doc_->folder(),
@@ -537,11 +593,17 @@ void MainWindow::openModel(const QString& file) {
     sceneFitted_ = false;
     fillSummary();
     refreshScene(true);
+    statusBar()->clearMessage();
     for (const auto& w : model.warnings) statusBar()->showMessage(QString::fromStdString(w), 10000);
-  } catch (const Error& e) {
-    emit loadFailed(QString::fromStdString(e.what()));
-    showError("Cannot open the model", QString::fromStdString(e.what()));
-  }
+    emit modelLoaded(file);
+  });
+  watcher->setFuture(QtConcurrent::run([file, options]() -> Result {
+    try {
+      return {std::make_shared<LoadedModel>(loadModel(file.toStdString(), options)), QString()};
+    } catch (const std::exception& e) {
+      return {nullptr, QString::fromStdString(e.what())};
+    }
+  }));
 }
 
 void MainWindow::simulateDialog() {
@@ -615,6 +677,7 @@ void MainWindow::openSession(const QString& folder) {
       pendingProject_ && !pendingProject_->model.empty() ? std::optional<fs::path>(pendingProject_->model)
                                                           : std::nullopt;
   const SamplingOptions sampling = pendingProject_ ? pendingProject_->modelSampling : SamplingOptions{};
+  const std::function<bool(double)> modelProgress = loadProgress();
   using Result = std::pair<std::shared_ptr<Loaded>, QString>;
   auto* watcher = new QFutureWatcher<Result>(this);
   connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, folder] {
@@ -622,6 +685,8 @@ void MainWindow::openSession(const QString& folder) {
     watcher->deleteLater();
     progress_->setRange(0, 100);
     progress_->setVisible(false);
+    stop_->setVisible(false);
+    stop_->setToolTip("Stop the running registration");
     loading_ = false;
     if (!r.first) {
       pendingProject_.reset();
@@ -634,7 +699,7 @@ void MainWindow::openSession(const QString& folder) {
     addRecent("recent/sessions", folder);
     emit sessionLoaded(folder);
   });
-  watcher->setFuture(QtConcurrent::run([folder, modelOverride, sampling]() -> Result {
+  watcher->setFuture(QtConcurrent::run([folder, modelOverride, sampling, modelProgress]() -> Result {
     try {
       auto loaded = std::make_shared<Loaded>();
       loaded->folder = folder;
@@ -648,6 +713,7 @@ void MainWindow::openSession(const QString& folder) {
         try {
           ModelLoadOptions options;
           options.sampling = sampling;
+          options.progress = modelProgress;
           LoadedModel model = loadModel(modelPath, options);
           loaded->modelCloud = std::move(model.cloud);
           loaded->mesh = std::move(model.mesh);
@@ -655,7 +721,9 @@ void MainWindow::openSession(const QString& folder) {
           for (const auto& w : model.warnings) loaded->modelNote += QString::fromStdString(w) + " ";
         } catch (const Error& e) {
           // The session itself is fine; show it and say why the model is missing.
-          loaded->modelNote = QString::fromStdString(e.what());
+          loaded->modelNote = std::string(e.what()) == "cancelled"
+                                  ? QString("Stopped reading the model: open one with File > Open model")
+                                  : QString::fromStdString(e.what());
         }
       }
       return {loaded, QString()};

@@ -2,6 +2,9 @@
 // The workbench window: the 3D view in the middle, docks around it (session and trials,
 // parameters, registration), menus for files, export, editing and views. Wiring only: the
 // document (app/Document.h) holds the state and runs the work; views show it.
+#include <atomic>
+#include <functional>
+#include <memory>
 #include <QMainWindow>
 #include <Eigen/Core>
 #include <QString>
@@ -56,8 +59,11 @@ class MainWindow : public QMainWindow {
   // Opens the autosaved project (its changes stay unsaved). Interactive: asks first.
   void offerRecovery();
   void recoverAutosave();
-  // Replaces the open session's model (mesh or cloud); the session and parameters stay.
+  // Replaces the open session's model (mesh or cloud); the session and parameters stay. The
+  // file is read in the background with its progress in the status bar; Stop cancels it.
   void openModel(const QString& file);
+  // Cancels a session or model that is being read (the Stop button while loading).
+  void stopLoading();
   // Simulates a session of a built-in tool into `folder` in the background, then opens it.
   void simulateSession(const QString& tool, int trials, std::uint64_t seed, const QString& folder);
   bool isLoading() const { return loading_; }
@@ -77,6 +83,7 @@ class MainWindow : public QMainWindow {
  signals:
   void sessionLoaded(const QString& folder);
   void loadFailed(const QString& message);
+  void modelLoaded(const QString& file);
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -152,6 +159,9 @@ class MainWindow : public QMainWindow {
   bool picking_ = false;
   std::optional<Eigen::Vector3d> pickedSource_;  // robot frame
   bool loading_ = false;
+  // Set by Stop while a session or model is read; the reading thread polls it.
+  std::shared_ptr<std::atomic<bool>> loadCancel_;
+  std::function<bool(double)> loadProgress();
   bool interactive_ = true;
   bool sceneFitted_ = false;
 };

@@ -95,6 +95,17 @@ AudioFileReader::AudioFileReader(const fs::path& file, std::string displayName)
                     "WAV that is not PCM 16/24-bit or 32-bit float: " + formatName(subtype));
   if (info.channels < 1 || info.samplerate <= 0)
     throw FileError(name_, 0, "", "WAV header with no channels or no sample rate");
+  // The sample count sizes the buffers; a header claiming more samples than the file can hold
+  // (a broken or hostile size field) is refused here rather than allocated.
+  const std::uintmax_t fileSize = fs::file_size(file, ec);
+  const std::uintmax_t bytesPerSample =
+      info_.encoding == "pcm16" ? 2 : info_.encoding == "pcm24" ? 3 : 4;
+  const auto frames = static_cast<std::uintmax_t>(std::max<sf_count_t>(info.frames, 0));
+  if (!ec && frames > fileSize / bytesPerSample / static_cast<std::uintmax_t>(info.channels))
+    throw FileError(name_, 0, "",
+                    "the header claims " + std::to_string(info.frames) + " samples of " +
+                        std::to_string(info.channels) + " channel(s), more than the file's " +
+                        std::to_string(fileSize) + " bytes can hold");
   info_.sampleRate = info.samplerate;
   info_.channels = info.channels;
   info_.frames = info.frames;

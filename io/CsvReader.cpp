@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t kBlockSize = std::size_t{4} << 20;
+constexpr std::size_t kMaxLineBytes = std::size_t{16} << 20;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -101,7 +102,15 @@ bool CsvReader::refill() {
   if (begin_ > 0 && kept > 0) std::memmove(buffer_.data(), buffer_.data() + begin_, kept);
   begin_ = 0;
   end_ = kept;
-  if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+  if (end_ == buffer_.size()) {
+    // A session row is a few hundred bytes; a line this long is a broken or hostile file, and
+    // growing the buffer for it would take the machine's memory.
+    if (buffer_.size() >= kMaxLineBytes)
+      throw FileError(name_, line_ + 1, "",
+                      "the line is longer than " + std::to_string(kMaxLineBytes >> 20) +
+                          " MiB: not a session CSV");
+    buffer_.resize(buffer_.size() * 2);
+  }
   const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
   if (got == 0) {
     if (std::ferror(file_)) throw FileError(name_, line_ + 1, "", "read error");

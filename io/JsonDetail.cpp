@@ -7,6 +7,7 @@
 namespace actuate::detail {
 
 Json parseJson(const std::string& text, const std::string& source) {
+  checkJsonDepth(text, source);
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {
@@ -15,6 +16,8 @@ Json parseJson(const std::string& text, const std::string& source) {
     const long line = 1 + static_cast<long>(std::count(
                               text.begin(), text.begin() + static_cast<long>(upto), '\n'));
     throw FileError(source, line, "", std::string("invalid JSON: ") + e.what());
+  } catch (const Json::exception& e) {
+    throw jsonValueError(e, text, source);
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
+#include <assimp/ProgressHandler.hpp>
 #include <assimp/config.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
@@ -16,6 +17,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -24,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/IsolatedRead.h"
 #include "model/Error.h"
 
 namespace actuate {
@@ -185,8 +188,23 @@ struct MeshImport {
   std::string problem;  // set when there is no mesh
 };
 
-MeshImport importMesh(const fs::path& file) {
+// Hands assimp's progress to the isolated reader's pipe.
+class ImportProgress : public Assimp::ProgressHandler {
+ public:
+  explicit ImportProgress(const detail::ChildProgress& progress) : progress_(progress) {}
+  bool Update(float percentage) override {
+    if (percentage >= 0) progress_(percentage);
+    return true;  // the parent stops the child instead
+  }
+
+ private:
+  const detail::ChildProgress& progress_;
+};
+
+// Runs in the isolated child: assimp's import and the conversion to a Mesh.
+MeshImport importMeshHere(const fs::path& file, const detail::ChildProgress& progress) {
   Assimp::Importer importer;
+  importer.SetProgressHandler(new ImportProgress(progress));  // the importer owns it
   // Only positions are kept, and dropping the other vertex attributes first lets
   // JoinIdenticalVertices merge by position alone: an STL corner has one normal per face and would
   // otherwise stay split into several vertices.
@@ -248,6 +266,49 @@ MeshImport importMesh(const fs::path& file) {
     }
   }
   return MeshImport{std::move(out), ""};
+}
+
+std::string serializeImport(const MeshImport& m) {
+  std::string out;
+  detail::appendValue(out, static_cast<char>(m.mesh ? 'M' : 'N'));
+  if (!m.mesh) return out + m.problem;
+  detail::appendValue(out, static_cast<std::uint64_t>(m.mesh->vertices.size()));
+  detail::appendValue(out, static_cast<std::uint64_t>(m.mesh->triangles.size()));
+  detail::appendBytes(out, m.mesh->vertices.data(), m.mesh->vertices.size() * sizeof(Eigen::Vector3d));
+  detail::appendBytes(out, m.mesh->triangles.data(), m.mesh->triangles.size() * sizeof(Eigen::Vector3i));
+  return out;
+}
+
+MeshImport deserializeImport(const std::string& bytes, const std::string& file) {
+  detail::ByteReader in(bytes, file);
+  MeshImport m;
+  if (in.value<char>() == 'N') {
+    m.problem = bytes.substr(1);
+    return m;
+  }
+  const auto nv = in.value<std::uint64_t>(), nt = in.value<std::uint64_t>();
+  if (nv > in.remaining() / sizeof(Eigen::Vector3d) || nt > in.remaining() / sizeof(Eigen::Vector3i))
+    throw FileError(file, 0, "", "internal error: the reader's result is truncated");
+  Mesh mesh;
+  mesh.vertices.resize(nv);
+  mesh.triangles.resize(nt);
+  in.read(mesh.vertices.data(), nv * sizeof(Eigen::Vector3d));
+  in.read(mesh.triangles.data(), nt * sizeof(Eigen::Vector3i));
+  m.mesh = std::move(mesh);
+  return m;
+}
+
+// assimp in a child process (io/IsolatedRead.h): a file that crashes it is refused, not fatal.
+MeshImport importMesh(const fs::path& file, const std::function<bool(double)>& progress = {}) {
+  detail::IsolationOptions isolation;
+  isolation.progress = progress;
+  const std::string bytes = detail::runIsolated(
+      file.string(), "assimp",
+      [&](const detail::ChildProgress& childProgress) {
+        return serializeImport(importMeshHere(file, childProgress));
+      },
+      isolation);
+  return deserializeImport(bytes, file.string());
 }
 
 // Checks what a writer is about to turn into a file, so that a bad mesh fails here with a clear
@@ -415,15 +476,19 @@ LoadedModel loadModel(const fs::path& file, const ModelLoadOptions& options) {
   const bool isCloud =
       ext == ".pcd" || (ext == ".ply" && checkPlyHeader(file, size).faces == 0);
   if (isCloud) {
-    model.cloud = readPointCloud(file);
+    model.cloud = readPointCloud(file, options.progress);
   } else {
-    MeshImport imported = importMesh(file);
+    // The import is the long part; sampling (linear in the faces) follows at 90 %.
+    const auto importProgress = [&](double f) {
+      return !options.progress || options.progress(0.9 * f);
+    };
+    MeshImport imported = importMesh(file, importProgress);
     if (imported.mesh) {
       model.mesh = std::move(imported.mesh);
     } else if (ext == ".ply") {
       // Faces assimp cannot use (lines, or a layout it rejects): the vertices are still a cloud.
       try {
-        model.cloud = readPointCloud(file);
+        model.cloud = readPointCloud(file, options.progress);
       } catch (const FileError& e) {
         throw FileError(file.string(), 0, "",
                         imported.problem + "; nor as a point cloud: " + e.problem());
@@ -439,12 +504,14 @@ LoadedModel loadModel(const fs::path& file, const ModelLoadOptions& options) {
   applyUnits(model, file, options);
   // Sampling comes after scaling so that a spacing means metres on the final model.
   if (model.mesh) {
+    if (options.progress && !options.progress(0.9)) throw Error("cancelled");
     try {
       model.cloud = sampleSurface(*model.mesh, options.sampling);
     } catch (const Error& e) {  // e.g. a mesh of zero area: say which file it was
       throw FileError(file.string(), 0, "", e.what());
     }
   }
+  if (options.progress) options.progress(1.0);
   return model;
 }
 

@@ -2,6 +2,7 @@
 // Tool models: meshes through assimp (OBJ, STL, PLY, DAE, glTF, ...) and point clouds through
 // PCL (PCD, PLY). A mesh becomes the model cloud P by area-weighted surface sampling.
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,7 +20,10 @@ void writeMesh(const Mesh& mesh, const std::filesystem::path& file);
 // Any numeric field type is accepted; normals are normalised. A point with a non-finite coordinate
 // (an organised scan's missing return) is skipped, and so, in a file with normals, is one whose
 // normal is non-finite or zero, so that every point kept has a normal.
-PointCloud readPointCloud(const std::filesystem::path& file);
+// The parser runs in a child process (a file that crashes PCL is refused with a FileError);
+// `progress` may return false to cancel (Error("cancelled")).
+PointCloud readPointCloud(const std::filesystem::path& file,
+                          const std::function<bool(double)>& progress = {});
 // .pcd (binary) or .ply (binary), with normals when the cloud has them.
 void writePointCloud(const PointCloud& cloud, const std::filesystem::path& file);
 
@@ -27,6 +31,9 @@ struct ModelLoadOptions {
   SamplingOptions sampling;  // used when the file is a mesh
   double scale = 1.0;        // applied to every coordinate after loading
   bool autoScaleMillimetres = false;  // scale by 0.001 when the model looks like millimetres
+  // Fractions 0..1 while the file is parsed (in a child process: io/IsolatedRead.h) and
+  // sampled; returning false cancels the load (Error("cancelled")).
+  std::function<bool(double)> progress;
 };
 
 struct LoadedModel {

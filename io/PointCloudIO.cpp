@@ -11,11 +11,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <new>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "io/IsolatedRead.h"
 #include "io/ModelIO.h"
 #include "model/Error.h"
 
@@ -170,7 +172,7 @@ pcl::PCLPointCloud2 toBlob(const PointCloud& cloud) {
 
 }  // namespace
 
-PointCloud readPointCloud(const fs::path& file) {
+PointCloud readPointCloud(const fs::path& file, const std::function<bool(double)>& progress) {
   const std::string ext = lowerExtension(file);
   const bool ply = ext == ".ply";
   if (!ply && ext != ".pcd")
@@ -178,26 +180,50 @@ PointCloud readPointCloud(const fs::path& file) {
                     "cannot read a point cloud from '" + ext + "': use .pcd or .ply");
   checkModelFile(file);
 
-  pcl::PCLPointCloud2 blob;
-  int status = -1;
-  try {
-    // The readers report through a status and the PCL console, some failures by throwing.
-    if (ply) {
-      pcl::PLYReader reader;
-      status = reader.read(file.string(), blob);
-    } else {
-      pcl::PCDReader reader;
-      status = reader.read(file.string(), blob);
+  // PCL runs in a child process (io/IsolatedRead.h): PCL 1.13's PCD reader crashes on some
+  // malformed headers that pass checkModelFile, and a crash must refuse the file, not end the
+  // program.
+  const std::string name = file.string();
+  detail::IsolationOptions isolation;
+  isolation.progress = progress;
+  const std::string bytes = detail::runIsolated(name, "PCL", [&](const detail::ChildProgress&) {
+    pcl::PCLPointCloud2 blob;
+    int status = -1;
+    try {
+      // The readers report through a status and the PCL console, some failures by throwing.
+      if (ply) {
+        pcl::PLYReader reader;
+        status = reader.read(name, blob);
+      } else {
+        pcl::PCDReader reader;
+        status = reader.read(name, blob);
+      }
+    } catch (const pcl::PCLException& e) {
+      throw FileError(name, 0, "", std::string("PCL cannot read it: ") + e.what());
+    } catch (const std::bad_alloc&) {
+      throw FileError(name, 0, "", "PCL ran out of memory reading it");
     }
-  } catch (const pcl::PCLException& e) {
-    throw FileError(file.string(), 0, "", std::string("PCL cannot read it: ") + e.what());
-  } catch (const std::bad_alloc&) {
-    throw FileError(file.string(), 0, "", "PCL ran out of memory reading it");
-  }
-  if (status < 0)
-    throw FileError(file.string(), 0, "",
-                    std::string("PCL cannot read it as a ") + (ply ? "PLY" : "PCD") + " file");
-  return fromBlob(blob, file);
+    if (status < 0)
+      throw FileError(name, 0, "",
+                      std::string("PCL cannot read it as a ") + (ply ? "PLY" : "PCD") + " file");
+    const PointCloud cloud = fromBlob(blob, file);
+    std::string out;
+    detail::appendValue(out, static_cast<std::uint64_t>(cloud.points.size()));
+    detail::appendValue(out, static_cast<std::uint64_t>(cloud.normals.size()));
+    detail::appendBytes(out, cloud.points.data(), cloud.points.size() * sizeof(Eigen::Vector3d));
+    detail::appendBytes(out, cloud.normals.data(), cloud.normals.size() * sizeof(Eigen::Vector3d));
+    return out;
+  }, isolation);
+  detail::ByteReader in(bytes, name);
+  const auto np = in.value<std::uint64_t>(), nn = in.value<std::uint64_t>();
+  if (np > in.remaining() / sizeof(Eigen::Vector3d) || nn > np)
+    throw FileError(name, 0, "", "internal error: the reader's result is truncated");
+  PointCloud cloud;
+  cloud.points.resize(np);
+  cloud.normals.resize(nn);
+  in.read(cloud.points.data(), np * sizeof(Eigen::Vector3d));
+  in.read(cloud.normals.data(), nn * sizeof(Eigen::Vector3d));
+  return cloud;
 }
 
 void writePointCloud(const PointCloud& cloud, const fs::path& file) {

@@ -13,10 +13,76 @@ namespace actuate::detail {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// Every JSON file of the project is a manifest or a settings file of kilobytes (a ground truth of
+// thousands of trials is about a megabyte); beyond these a file is broken or hostile, and
+// reading it whole, or nesting without end, would take the machine's memory or stack.
+constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t{64} << 20;
+constexpr int kMaxJsonDepth = 64;
+
+// Offset of the bracket that opens level kMaxJsonDepth + 1, or npos. Skips strings (and the
+// brackets inside them); the parser reports any other syntax problem.
+std::size_t tooDeep(const std::string& text) {
+  int depth = 0;
+  bool inString = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (inString) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        inString = false;
+    } else if (c == '"') {
+      inString = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return std::string::npos;
+}
+
+long lineAt(const std::string& text, std::size_t offset) {
+  return 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n'));
+}
+
+}  // namespace
+
+FileError jsonValueError(const nlohmann::json::exception& e, const std::string& text,
+                         const std::string& source) {
+  // "[json.exception.out_of_range.406] number overflow parsing '1e610'": keep the words, and
+  // find the quoted text in the file for its line.
+  std::string what = e.what();
+  const std::size_t close = what.find("] ");
+  if (what.rfind("[json.exception", 0) == 0 && close != std::string::npos) what.erase(0, close + 2);
+  long line = 0;
+  const std::size_t open = what.find('\''), end = what.rfind('\'');
+  if (open != std::string::npos && end > open + 1) {
+    const std::size_t at = text.find(what.substr(open + 1, end - open - 1));
+    if (at != std::string::npos) line = lineAt(text, at);
+  }
+  return FileError(source, line, "", "invalid JSON (" + what + ")");
+}
+
+void checkJsonDepth(const std::string& text, const std::string& source) {
+  if (const std::size_t at = tooDeep(text); at != std::string::npos)
+    throw FileError(source, lineAt(text, at), "",
+                    "arrays and objects nested deeper than " + std::to_string(kMaxJsonDepth) +
+                        " levels: not a file of this format");
+}
+
 Json readJsonFile(const fs::path& file, const std::string& displayName) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw FileError(displayName, 0, "", "file not found");
   if (fs::is_directory(file, ec)) throw FileError(displayName, 0, "", "is a folder, not a file");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (!ec && size > kMaxJsonBytes)
+    throw FileError(displayName, 0, "",
+                    "the file is " + std::to_string(size >> 20) + " MiB, more than the " +
+                        std::to_string(kMaxJsonBytes >> 20) +
+                        " MiB a JSON file of this format can need: not such a file");
   std::ifstream in(file, std::ios::binary);
   std::ostringstream text;
   if (!in || !(text << in.rdbuf())) {
@@ -24,6 +90,7 @@ Json readJsonFile(const fs::path& file, const std::string& displayName) {
     if (!in.is_open() || in.bad()) throw FileError(displayName, 0, "", "cannot read the file");
   }
   const std::string content = text.str();
+  checkJsonDepth(content, displayName);
   try {
     return Json::parse(content);
   } catch (const Json::parse_error& e) {
@@ -40,6 +107,8 @@ Json readJsonFile(const fs::path& file, const std::string& displayName) {
     if (column != std::string::npos && colon != std::string::npos)
       detail = what.substr(column, colon - column) + ": " + detail;
     throw FileError(displayName, line, "", "invalid JSON (" + detail + ")");
+  } catch (const Json::exception& e) {
+    throw jsonValueError(e, content, displayName);
   }
 }
 

@@ -6,12 +6,25 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "model/Error.h"
+
 namespace actuate::detail {
 
 // Keeps the file's key order, so that unknown keys are written back where they were.
 using Json = nlohmann::ordered_json;
 
-// Parses a JSON file. Throws FileError naming the file when it is missing or unreadable, and the
+// Refuses text whose arrays and objects nest deeper than 64 levels (FileError naming `source`
+// and the line): no file of the project nests beyond 5, and the parser's recursion must not
+// meet a hostile depth.
+void checkJsonDepth(const std::string& text, const std::string& source);
+
+// A FileError for a JSON value the parser cannot hold (a number overflowing a double, such as
+// 1e999), with the line where the value is.
+FileError jsonValueError(const nlohmann::json::exception& e, const std::string& text,
+                         const std::string& source);
+
+// Parses a JSON file. Refuses files over 64 MiB before reading them, and too-deep nesting
+// (checkJsonDepth). Throws FileError naming the file when it is missing or unreadable, and the
 // line when it is not valid JSON.
 Json readJsonFile(const std::filesystem::path& file, const std::string& displayName);
 

@@ -52,9 +52,11 @@ const Json* optionalKey(const Json& object, const char* key) {
 // The keys of `object` not in `known`, in the file's order.
 Json unknownKeys(const Json& object, std::initializer_list<const char*> known) {
   Json unknown = Json::object();
-  for (const auto& [key, value] : object.items())
+  for (const auto& item : object.items()) {
+    const std::string& key = item.key();
     if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; }))
-      unknown[key] = value;
+      unknown[key] = item.value();
+  }
   return unknown;
 }
 

@@ -384,6 +384,9 @@ void validate(const ToolModel& tool, const SimulatorParams& p) {
   require(!tool.mesh.empty(), "tool '" + tool.name + "' has an empty mesh");
   require(p.trials >= 1, "trials must be at least 1");
   require(p.audioRate > 0 && p.tactileRate > 0 && p.poseRate > 0, "rates must be positive");
+  // The tools' band noise is centred up to 2.5 kHz with whines around it: below 8 kHz those
+  // filters sit above Nyquist, turn unstable and fill the recording with non-finite samples.
+  require(p.audioRate >= 8000, "the audio rate must be at least 8000 Hz (the tools' sounds reach 4 kHz)");
   require(p.tactileTimeJitter >= 0 && p.tactileTimeJitter < 0.5,
           "tactileTimeJitter must be in [0, 0.5) so that times keep increasing");
   auto range = [&](double lo, double hi, const char* name) {

@@ -5,6 +5,7 @@
 #include <QApplication>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QProgressBar>
 #include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QSortFilterProxyModel>
@@ -320,7 +321,9 @@ TEST_F(MainWindowTest, AnotherModelReplacesTheModelAndKeepsTheSession) {
   const fs::path mesh = sessionFolder() / "drill.ply";
   ASSERT_TRUE(fs::exists(mesh));
   const std::size_t trials = window->document()->session()->trials.size();
+  QSignalSpy loaded(window.get(), &MainWindow::modelLoaded);
   window->openModel(QString::fromStdString(mesh.string()));
+  ASSERT_TRUE(waitFor([&] { return loaded.count() == 1; }));
   ASSERT_TRUE(waitFor([&] { return !window->document()->busy() && window->document()->density(); }));
   EXPECT_EQ(window->document()->session()->trials.size(), trials);
   EXPECT_EQ(window->document()->modelFile().toStdString(), mesh.string());
@@ -329,8 +332,53 @@ TEST_F(MainWindowTest, AnotherModelReplacesTheModelAndKeepsTheSession) {
   const std::size_t points = window->document()->modelCloud().size();
   QSignalSpy failed(window.get(), &MainWindow::loadFailed);
   window->openModel(QString::fromStdString((sessionFolder() / "session.json").string()));
+  ASSERT_TRUE(waitFor([&] { return !window->isLoading(); }));
   EXPECT_EQ(failed.count(), 1);
   EXPECT_EQ(window->document()->modelCloud().size(), points);
+}
+
+// A binary STL of a w x w grid of triangles (2 w^2 faces), 20 cm across.
+void writeGridStl(const fs::path& file, int w) {
+  std::ofstream out(file, std::ios::binary);
+  char header[80] = {};
+  out.write(header, 80);
+  const std::uint32_t n = static_cast<std::uint32_t>(2 * w * w);
+  out.write(reinterpret_cast<const char*>(&n), 4);
+  const float s = 0.2f / static_cast<float>(w);
+  for (int i = 0; i < w; ++i)
+    for (int j = 0; j < w; ++j)
+      for (int t = 0; t < 2; ++t) {
+        const float x = i * s, y = j * s;
+        const float v[12] = {0, 0, 1, x, y, 0, t ? x + s : x + s, t ? y + s : y, 0,
+                             t ? x : x + s, y + s, 0};
+        out.write(reinterpret_cast<const char*>(v), sizeof v);
+        const std::uint16_t attr = 0;
+        out.write(reinterpret_cast<const char*>(&attr), 2);
+      }
+}
+
+TEST_F(MainWindowTest, AMillionFaceModelLoadsInTheBackgroundAndStopCancelsIt) {
+  const fs::path big = workDir() / "grid-1M.stl";
+  if (!fs::exists(big)) writeGridStl(big, 708);  // 1,002,528 faces, 50 MB
+  const std::size_t points = window->document()->modelCloud().size();
+  QSignalSpy loaded(window.get(), &MainWindow::modelLoaded);
+  QSignalSpy failed(window.get(), &MainWindow::loadFailed);
+  window->openModel(QString::fromStdString(big.string()));
+  // openModel returned at once: the file is read off the GUI thread.
+  EXPECT_TRUE(window->isLoading());
+  // The event loop runs while it reads: progress reaches the bar.
+  QProgressBar* bar = window->findChild<QProgressBar*>();
+  ASSERT_NE(bar, nullptr);
+  EXPECT_TRUE(waitFor([&] { return bar->isVisible(); }));
+  window->stopLoading();
+  ASSERT_TRUE(waitFor([&] { return !window->isLoading(); }));
+  EXPECT_EQ(loaded.count(), 0);
+  EXPECT_EQ(failed.count(), 0);  // a stop is not a failure
+  EXPECT_EQ(window->document()->modelCloud().size(), points);
+  // Not stopped, it loads.
+  window->openModel(QString::fromStdString(big.string()));
+  ASSERT_TRUE(waitFor([&] { return loaded.count() == 1; }, 120000));
+  EXPECT_EQ(window->document()->modelMesh()->triangles.size(), 1002528u);
 }
 
 TEST_F(MainWindowTest, SimulatingASessionOpensIt) {

@@ -519,6 +519,21 @@ TEST(SessionSimulator, RejectsInvalidParametersAndTools) {
   params = SimulatorParams{};
   params.localizeMin = 3.0;  // above localizeMax
   EXPECT_THROW(simulateSession(makeDrill(), params), Error);
+  // Found by the fuzz harness: at 4 kHz the tools' band filters sit above Nyquist, turn
+  // unstable and the recording fills with non-finite samples. Refused; 8 kHz is finite.
+  params = SimulatorParams{};
+  params.trials = 2;
+  params.audioRate = 4000;
+  try {
+    simulateSession(makeDrill(), params);
+    ADD_FAILURE() << "4 kHz accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 8000 Hz"), std::string::npos) << e.what();
+  }
+  params.audioRate = 8000;
+  const Session low = simulateSession(makeDrill(), params);
+  EXPECT_TRUE(std::all_of(low.audio.samples.begin(), low.audio.samples.end(),
+                          [](float x) { return std::isfinite(x); }));
   ToolModel odd = makeDrill();
   odd.behavior = "shake";
   EXPECT_THROW(simulateSession(odd, SimulatorParams{}), Error);

@@ -1,0 +1,219 @@
+#include "io/IsolatedRead.h"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+#include "model/Error.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define ACTUATE_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ACTUATE_ASAN 1
+#endif
+#endif
+
+namespace actuate::detail {
+
+namespace {
+
+// Frames on the pipe: a tag byte, a 64-bit length, the payload.
+constexpr char kProgress = 'P', kResult = 'R', kError = 'E';
+
+bool writeAll(int fd, const void* data, std::size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::write(fd, p, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+bool writeFrame(int fd, char tag, const std::string& payload) {
+  const std::uint64_t size = payload.size();
+  return writeAll(fd, &tag, 1) && writeAll(fd, &size, sizeof size) &&
+         writeAll(fd, payload.data(), payload.size());
+}
+
+[[noreturn]] void childMain(int fd, const std::function<std::string(const ChildProgress&)>& parse,
+                            std::uint64_t memoryLimit) {
+  // Default dispositions, so that a crash ends the child at once and the parent reports it (and
+  // not a handler inherited from the parent: a sanitizer's or libFuzzer's report of a library's
+  // fault, or Qt's).
+  for (const int sig : {SIGPIPE, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::signal(sig, SIG_DFL);
+#ifndef ACTUATE_ASAN
+  if (memoryLimit > 0) {
+    rlimit limit{memoryLimit, memoryLimit};
+    ::setrlimit(RLIMIT_AS, &limit);
+  }
+#else
+  (void)memoryLimit;
+#endif
+  int code = 0;
+  try {
+    const ChildProgress progress = [fd](double f) {
+      std::string payload;
+      appendValue(payload, f);
+      writeFrame(fd, kProgress, payload);
+    };
+    const std::string result = parse(progress);
+    if (!writeFrame(fd, kResult, result)) code = 3;
+  } catch (const FileError& e) {
+    writeFrame(fd, kError, e.problem());
+  } catch (const std::bad_alloc&) {
+    writeFrame(fd, kError, "\x01");  // told apart from a parser's message below
+  } catch (const std::exception& e) {
+    writeFrame(fd, kError, e.what());
+  } catch (...) {
+    writeFrame(fd, kError, "an unknown exception");
+  }
+  ::close(fd);
+  // _exit: no atexit handlers or static destructors of the parent's state, no stdio flush.
+  ::_exit(code);
+}
+
+std::uint64_t defaultMemoryLimit() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || pageSize <= 0) return 8ull << 30;
+  return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(pageSize) / 2;
+}
+
+std::string signalName(int sig) {
+  switch (sig) {
+    case SIGSEGV: return "SIGSEGV, a memory fault";
+    case SIGABRT: return "SIGABRT, an assertion";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE, an arithmetic fault";
+    case SIGILL: return "SIGILL";
+    case SIGKILL: return "SIGKILL";
+    default: return "signal " + std::to_string(sig);
+  }
+}
+
+std::string seconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", s);
+  return text;
+}
+
+}  // namespace
+
+void appendBytes(std::string& out, const void* data, std::size_t size) {
+  if (size > 0) out.append(static_cast<const char*>(data), size);
+}
+
+void ByteReader::read(void* data, std::size_t size) {
+  if (size == 0) return;  // data may be an empty vector's null pointer
+  if (size > remaining())
+    throw FileError(file_, 0, "", "internal error: the reader's result is truncated");
+  std::memcpy(data, bytes_.data() + pos_, size);
+  pos_ += size;
+}
+
+std::string runIsolated(const std::string& file, const std::string& library,
+                        const std::function<std::string(const ChildProgress&)>& parse,
+                        const IsolationOptions& options) {
+  int fds[2];
+  if (::pipe(fds) != 0) return parse([](double) {});
+  const std::uint64_t memoryLimit =
+      options.memoryLimitBytes > 0 ? options.memoryLimitBytes : defaultMemoryLimit();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return parse([](double) {});
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    childMain(fds[1], parse, memoryLimit);
+  }
+  ::close(fds[1]);
+  const int fd = fds[0];
+
+  // Reads frames until the child closes the pipe; kills it on cancel or timeout.
+  std::string buffer, result, error;
+  bool haveResult = false, haveError = false, cancelled = false, timedOut = false;
+  double lastFraction = 0;
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration<double>(options.timeoutSeconds);
+  char chunk[1 << 16];
+  for (;;) {
+    pollfd p{fd, POLLIN, 0};
+    const int ready = ::poll(&p, 1, 100);
+    if (ready < 0 && errno != EINTR) break;
+    if (ready > 0) {
+      const ssize_t n = ::read(fd, chunk, sizeof chunk);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;  // EOF: the child is done (or dead)
+      buffer.append(chunk, static_cast<std::size_t>(n));
+      // Complete frames.
+      std::size_t pos = 0;
+      while (buffer.size() - pos >= 9) {
+        std::uint64_t size;
+        std::memcpy(&size, buffer.data() + pos + 1, sizeof size);
+        if (buffer.size() - pos - 9 < size) break;
+        const char tag = buffer[pos];
+        const std::string payload = buffer.substr(pos + 9, size);
+        pos += 9 + size;
+        if (tag == kProgress && payload.size() == sizeof(double)) {
+          double f;
+          std::memcpy(&f, payload.data(), sizeof f);
+          lastFraction = f;
+          if (options.progress && !options.progress(f)) cancelled = true;
+        } else if (tag == kResult) {
+          result = payload;
+          haveResult = true;
+        } else if (tag == kError) {
+          error = payload;
+          haveError = true;
+        }
+      }
+      buffer.erase(0, pos);
+    }
+    if (!cancelled && options.progress && ready == 0 && !options.progress(lastFraction)) cancelled = true;
+    if (std::chrono::steady_clock::now() > deadline) timedOut = true;
+    if (cancelled || timedOut) {
+      ::kill(pid, SIGKILL);
+      break;
+    }
+  }
+  ::close(fd);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (cancelled) throw Error("cancelled");
+  if (timedOut)
+    throw FileError(file, 0, "",
+                    library + " did not finish reading the file within " +
+                        seconds(options.timeoutSeconds) + " s");
+  if (haveResult && WIFEXITED(status) && WEXITSTATUS(status) == 0) return result;
+  if (haveError) {
+    if (error == "\x01")
+      throw FileError(file, 0, "",
+                      library + " ran out of memory reading the file (limit " +
+                          std::to_string(memoryLimit >> 20) + " MiB): it is corrupt or too large");
+    throw FileError(file, 0, "", error);
+  }
+  if (WIFSIGNALED(status))
+    throw FileError(file, 0, "",
+                    library + " crashed reading the file (" + signalName(WTERMSIG(status)) +
+                        "): the file is corrupt or not in a form it supports");
+  throw FileError(file, 0, "",
+                  library + " stopped reading the file without a result (exit status " +
+                      std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+}
+
+}  // namespace actuate::detail

@@ -1,0 +1,67 @@
+#pragma once
+// Runs a third-party parser (assimp, PCL) on a user's file in a child process. Internal to io/.
+//
+// Why: fuzzing showed that assimp 5.2 and PCL 1.13, as Debian ships them, crash (SIGSEGV, an
+// ai_assert abort) on malformed files that pass every cheap check we can make first. No check
+// short of a parser of our own for each format catches them all. In a child process such a
+// crash is one refused file (FileError naming it), not a lost session; a child can also be given
+// a memory limit, a deadline, and be stopped when the user cancels, none of which a call into the
+// library in-process allows.
+//
+// The child is fork()ed, runs `parse` (which serialises its result to bytes), writes the bytes
+// into a pipe and _exit()s. fork() copies only the calling thread; the child touches only the
+// parser, malloc (fork-safe in glibc) and the pipe, and the deadline covers the rare lock that
+// another thread held at fork time.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace actuate::detail {
+
+struct IsolationOptions {
+  // The child is killed after this long (the file is then refused as too slow to read).
+  double timeoutSeconds = 600;
+  // Address-space limit of the child; 0 picks half of the machine's memory. Not applied in
+  // AddressSanitizer builds, whose shadow memory needs terabytes of address space.
+  std::uint64_t memoryLimitBytes = 0;
+  // Fraction 0..1 as the parser reports it, and again every 100 ms while it reports nothing (so
+  // that a cancel is seen); returning false stops the child and throws Error("cancelled").
+  std::function<bool(double)> progress;
+};
+
+// What `parse` may call in the child to report progress (a fraction 0..1).
+using ChildProgress = std::function<void(double)>;
+
+// Runs `parse` in a child and returns the bytes it returned. An actuate::Error that `parse`
+// throws comes back as a FileError naming `file` with the same problem text. A child that
+// crashes, runs out of memory or time, or exits without a result throws FileError naming `file`
+// and `library`, saying what happened. fork() failing falls back to running `parse` here.
+std::string runIsolated(const std::string& file, const std::string& library,
+                        const std::function<std::string(const ChildProgress&)>& parse,
+                        const IsolationOptions& options = {});
+
+// Byte (de)serialisation helpers for the results.
+void appendBytes(std::string& out, const void* data, std::size_t size);
+template <typename T>
+void appendValue(std::string& out, const T& value) {
+  appendBytes(out, &value, sizeof value);
+}
+class ByteReader {
+ public:
+  ByteReader(const std::string& bytes, std::string file) : bytes_(bytes), file_(std::move(file)) {}
+  void read(void* data, std::size_t size);
+  template <typename T>
+  T value() {
+    T v;
+    read(&v, sizeof v);
+    return v;
+  }
+  std::size_t remaining() const { return bytes_.size() - pos_; }
+
+ private:
+  const std::string& bytes_;
+  std::string file_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace actuate::detail

@@ -1,0 +1,225 @@
+#include "tests/fuzz/FuzzSupport.h"
+
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "io/AudioFile.h"
+#include "io/ModelIO.h"
+#include "io/ProjectFile.h"
+#include "io/SessionWriter.h"
+#include "model/Error.h"
+#include "model/SessionSimulator.h"
+#include "model/ToolModel.h"
+
+namespace actuate::fuzz {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path makeScratch() {
+  std::error_code ec;
+  const fs::path base = fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm")
+                                                         : fs::temp_directory_path();
+  std::string pattern = (base / "actuate-fuzz-XXXXXX").string();
+  if (!mkdtemp(pattern.data())) throw std::runtime_error("cannot create a scratch folder");
+  return pattern;
+}
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A closed box of 12 triangles and the first triangles of the drill: small, so that the
+// fuzzer's mutations stay fast, and real enough to reach the samplers.
+Mesh smallMesh() {
+  Mesh mesh;
+  const ToolModel drill = makeDrill();
+  std::vector<int> remap(drill.mesh.vertices.size(), -1);
+  for (std::size_t t = 0; t < drill.mesh.triangles.size() && t < 40; ++t) {
+    Eigen::Vector3i tri;
+    for (int k = 0; k < 3; ++k) {
+      int& r = remap[static_cast<std::size_t>(drill.mesh.triangles[t][k])];
+      if (r < 0) {
+        r = static_cast<int>(mesh.vertices.size());
+        mesh.vertices.push_back(drill.mesh.vertices[static_cast<std::size_t>(drill.mesh.triangles[t][k])]);
+      }
+      tri[k] = r;
+    }
+    mesh.triangles.push_back(tri);
+  }
+  return mesh;
+}
+
+std::string writtenMesh(const Mesh& mesh, const std::string& ext) {
+  const fs::path file = scratchDir() / ("seed-mesh." + ext);
+  writeMesh(mesh, file);
+  return slurp(file);
+}
+
+std::string writtenCloud(const PointCloud& cloud, const std::string& ext) {
+  const fs::path file = scratchDir() / ("seed-cloud." + ext);
+  writePointCloud(cloud, file);
+  return slurp(file);
+}
+
+std::string writtenWav(int channels, const std::string& encoding) {
+  std::vector<float> samples(static_cast<std::size_t>(400 * channels));
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    samples[i] = 0.5f * static_cast<float>(((i * 7919) % 200) / 100.0 - 1.0);
+  const fs::path file = scratchDir() / ("seed-" + std::to_string(channels) + encoding + ".wav");
+  writeWav(file, samples, channels, 8000, encoding);
+  return slurp(file);
+}
+
+}  // namespace
+
+const fs::path& scratchDir() {
+  static const fs::path dir = [] {
+    fs::path d = makeScratch();
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(scratchDir(), ec);
+    });
+    return d;
+  }();
+  return dir;
+}
+
+fs::path writeInput(const std::string& name, const std::uint8_t* data, std::size_t size) {
+  const fs::path file = scratchDir() / name;
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + file.string());
+  if (size > 0) std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  return file;
+}
+
+const fs::path& templateSession() {
+  static const fs::path folder = [] {
+    SimulatorParams p;
+    p.trials = 2;
+    p.seed = 7;
+    p.audioRate = 8000;
+    p.tactileRate = 20;
+    p.poseRate = 10;
+    p.startQuiet = 1.2;
+    p.endQuiet = 0.3;
+    p.candidatePoints = 4000;
+    const Session session = simulateSession(makeDrill(), p);
+    const fs::path dir = scratchDir() / "session";
+    writeSession(session, dir);
+    return dir;
+  }();
+  return folder;
+}
+
+void expectRefusalOrSuccess(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const Error&) {
+    // FileError (and Error): the refusal the readers promise for a bad file.
+  }
+}
+
+std::map<std::string, std::string> seedsFor(const std::string& target) {
+  std::map<std::string, std::string> seeds;
+  const fs::path session = templateSession();
+  if (target == "session_json") {
+    seeds["session.json"] = slurp(session / "session.json");
+  } else if (target == "tactile_csv") {
+    // The whole file, and its first rows: a short seed mutates faster.
+    const std::string all = slurp(session / "tactile.csv");
+    seeds["tactile.csv"] = all;
+    std::size_t cut = 0;
+    for (int i = 0; i < 12 && cut != std::string::npos; ++i) cut = all.find('\n', cut + 1);
+    seeds["tactile-head.csv"] = all.substr(0, cut == std::string::npos ? all.size() : cut + 1);
+  } else if (target == "poses_csv") {
+    seeds["poses.csv"] = slurp(session / "poses.csv");
+  } else if (target == "trials_csv") {
+    seeds["trials.csv"] = slurp(session / "trials.csv");
+  } else if (target == "wav") {
+    seeds["mono-pcm16.wav"] = writtenWav(1, "pcm16");
+    seeds["mono-pcm24.wav"] = writtenWav(1, "pcm24");
+    seeds["stereo-float32.wav"] = writtenWav(2, "float32");
+  } else if (target == "project") {
+    Project project;
+    project.session = session;
+    project.model = session / "model.ply";
+    project.seed.pairs = {{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0.01, 0.02, 0.03)},
+                          {Eigen::Vector3d(0.4, 0.2, 0.1), Eigen::Vector3d(0.04, 0.0, 0.01)}};
+    project.output = session / "out";
+    const fs::path file = scratchDir() / "seed.actuate.json";
+    writeProject(project, file);
+    seeds["pairs.actuate.json"] = slurp(file);
+    project.seed.pairs.clear();
+    Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+    t(0, 3) = 0.5;
+    project.seed.transform = t;
+    project.model.clear();
+    writeProject(project, file);
+    seeds["transform.actuate.json"] = slurp(file);
+  } else if (target == "ply" || target == "pcd") {
+    const Mesh mesh = smallMesh();
+    SamplingOptions so;
+    so.count = 60;
+    const PointCloud cloud = sampleSurface(mesh, so);
+    PointCloud bare = cloud;
+    bare.normals.clear();
+    seeds["normals." + target] = writtenCloud(cloud, target);
+    seeds["bare." + target] = writtenCloud(bare, target);
+    if (target == "ply") {
+      seeds["mesh.ply"] = writtenMesh(mesh, "ply");
+      seeds["ascii.ply"] =
+          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+          "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    } else {
+      seeds["ascii.pcd"] =
+          "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+          "WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0 0 0\n1 0 0\n0 1 0\n";
+    }
+  } else if (target == "mesh") {
+    // The first byte picks the extension (see fuzz_mesh.cpp): 0 stl, 1 obj, 2 off, 3 dae.
+    const Mesh mesh = smallMesh();
+    seeds["binary.stl"] = std::string(1, '\0') + writtenMesh(mesh, "stl");
+    seeds["mesh.obj"] = std::string(1, '\1') + writtenMesh(mesh, "obj");
+    seeds["ascii.stl"] = std::string(1, '\0') +
+                         "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                         "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+    seeds["mesh.off"] = std::string(1, '\2') + "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n";
+    seeds["mesh.dae"] =
+        std::string(1, '\3') +
+        "<?xml version=\"1.0\"?>\n<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" "
+        "version=\"1.4.1\"><library_geometries><geometry id=\"g\"><mesh><source id=\"p\">"
+        "<float_array id=\"pa\" count=\"9\">0 0 0 1 0 0 0 1 0</float_array><technique_common>"
+        "<accessor source=\"#pa\" count=\"3\" stride=\"3\"><param name=\"X\" type=\"float\"/>"
+        "<param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/></accessor>"
+        "</technique_common></source><vertices id=\"v\"><input semantic=\"POSITION\" "
+        "source=\"#p\"/></vertices><triangles count=\"1\"><input semantic=\"VERTEX\" "
+        "source=\"#v\" offset=\"0\"/><p>0 1 2</p></triangles></mesh></geometry>"
+        "</library_geometries><library_visual_scenes><visual_scene id=\"s\"><node><instance_geometry "
+        "url=\"#g\"/></node></visual_scene></library_visual_scenes><scene><instance_visual_scene "
+        "url=\"#s\"/></scene></COLLADA>\n";
+  } else {
+    throw std::invalid_argument("no such fuzz target: " + target);
+  }
+  return seeds;
+}
+
+const char* const* targetNames() {
+  static const char* const names[] = {"session_json", "tactile_csv", "poses_csv", "trials_csv",
+                                      "wav",          "project",     "ply",       "pcd",
+                                      "mesh",         nullptr};
+  return names;
+}
+
+}  // namespace actuate::fuzz
