@@ -146,6 +146,8 @@ void run(const ProcessOptions& opt) {
   }
   ModelLoadOptions loadOptions;
   loadOptions.sampling = sampling;
+  ProgressReporter modelProgress("model", opt.quiet);
+  loadOptions.progress = std::ref(modelProgress);
   const LoadedModel model = loadModel(modelPath, loadOptions);
   for (const auto& w : model.warnings) std::cerr << "warning: " << w << "\n";
   clock.lap("load_model");

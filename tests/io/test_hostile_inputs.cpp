@@ -90,6 +90,22 @@ TEST(HostileInputs, JsonNestedWithoutEndIsRefusedWithTheLine) {
   EXPECT_EQ(p.find("nested"), std::string::npos) << p;
 }
 
+// Found by fuzzing session.json and the project file: nlohmann's out_of_range for a number no
+// double holds escaped the readers, which caught only its parse_error.
+TEST(HostileInputs, JsonNumberBeyondADoubleIsRefusedWithTheLine) {
+  const fs::path dir = scratchFolder();
+  writeText(dir / "p.actuate.json",
+            "{\n  \"format\": \"actuate-project\",\n  \"version\": 1,\n  \"parameters\": "
+            "{\"density\": {\"radius\": 1e610}}\n}\n");
+  const std::string e = errorOf([&] { readProject(dir / "p.actuate.json"); });
+  EXPECT_NE(e.find("p.actuate.json:4: invalid JSON (number overflow parsing '1e610')"),
+            std::string::npos) << e;
+  writeSession(makeSession(), dir / "s");
+  writeText(dir / "s" / "session.json", "{\"version\": -9e99999}");
+  const std::string m = readError(dir / "s");
+  EXPECT_NE(m.find("session.json:1: invalid JSON (number overflow"), std::string::npos) << m;
+}
+
 TEST(HostileInputs, HugeJsonIsRefusedBeforeReading) {
   const fs::path dir = scratchFolder();
   const fs::path file = dir / "big.actuate.json";
