@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -145,6 +146,45 @@ void checkPcdHeader(const fs::path& file, std::uintmax_t fileSize) {
   }
   header.fail("no DATA line in the first " + std::to_string(header.line()) +
               " lines: not a PCD file");
+}
+
+// OFF: a keyword line ("OFF", "COFF", "NOFF", ...), then the vertex, face and edge counts, on
+// the same line or the next. assimp sizes its arrays from the counts before reading the body.
+void checkOffHeader(const fs::path& file, std::uintmax_t fileSize) {
+  HeaderCheck header(file, fileSize);
+  std::vector<std::string> words, counts;
+  bool keyword = false;
+  while (counts.size() < 2 && header.next(words)) {
+    std::size_t first = 0;
+    if (words.empty() || words[0][0] == '#') continue;
+    if (!keyword) {
+      const std::string& w = words[0];
+      if (w.size() < 3 || w.compare(w.size() - 3, 3, "OFF") != 0)
+        header.fail("the file does not start with 'OFF': not an OFF file");
+      keyword = true;
+      first = 1;
+    }
+    for (std::size_t i = first; i < words.size(); ++i) counts.push_back(words[i]);
+  }
+  if (counts.size() < 2) header.fail("no vertex and face counts after 'OFF'");
+  header.bound(header.count({"OFF", counts[0]}, 1), "vertices");
+  header.bound(header.count({"OFF", counts[1]}, 1), "faces");
+}
+
+// Binary STL: an 80-byte header, a 32-bit triangle count and 50 bytes a triangle. A file that
+// starts with "solid" may be ASCII (or a binary one whose header says solid: then its size
+// matches the count exactly, which assimp checks).
+void checkStlHeader(const fs::path& file, std::uintmax_t fileSize) {
+  std::ifstream in(file, std::ios::binary);
+  char head[84] = {};
+  if (!in.read(head, sizeof head)) return;  // shorter than a binary header: ASCII or nothing
+  if (std::string(head, 5) == "solid") return;
+  std::uint32_t n = 0;
+  std::memcpy(&n, head + 80, 4);
+  if (84 + 50 * std::uintmax_t{n} > fileSize)
+    throw FileError(file.string(), 0, "",
+                    "the binary STL header claims " + std::to_string(n) +
+                        " triangles but the file has only " + std::to_string(fileSize) + " bytes");
 }
 
 struct PlyHeader {
@@ -433,10 +473,13 @@ void checkModelFile(const fs::path& file) {
   const std::string ext = lowerExtension(file);
   if (ext == ".ply") checkPlyHeader(file, size);
   if (ext == ".pcd") checkPcdHeader(file, size);
+  if (ext == ".off") checkOffHeader(file, size);
+  if (ext == ".stl") checkStlHeader(file, size);
 }
 
 Mesh readMesh(const fs::path& file) {
   const std::uintmax_t size = requireNonEmptyFile(file);
+  checkModelFile(file);
   // assimp's message for a PLY without faces ("all meshes are orphaned") does not say that.
   if (lowerExtension(file) == ".ply" && checkPlyHeader(file, size).faces == 0)
     throw FileError(file.string(), 0, "", "the PLY declares no faces: a point cloud, not a mesh");
@@ -471,6 +514,7 @@ LoadedModel loadModel(const fs::path& file, const ModelLoadOptions& options) {
   LoadedModel model;
   const std::string ext = lowerExtension(file);
   const std::uintmax_t size = requireNonEmptyFile(file);
+  checkModelFile(file);
   // A PLY is a mesh or a scan, and its header says which. A scan goes to PCL, which keeps its
   // normals (assimp refuses a PLY without faces: "all meshes are orphaned").
   const bool isCloud =

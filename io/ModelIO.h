@@ -47,10 +47,11 @@ struct LoadedModel {
 };
 
 // Cheap checks made before assimp or PCL parse a file, and so by every reader here: the file
-// exists and is not empty, and a .ply or .pcd header is well formed with counts that could fit in
-// the file. Both libraries size their buffers from the header's counts before reading the body
-// (a corrupt count of billions would allocate gigabytes), and PCL 1.13 crashes on a .pcd without
-// a DATA line. Throws FileError naming the file (and the header line at fault).
+// exists and is not empty, and a .ply, .pcd or .off header (or a binary .stl's triangle count) is
+// well formed with counts that could fit in the file. Both libraries size their buffers from
+// the header's counts before reading the body (a corrupt count of billions would allocate
+// gigabytes: the fuzzers found an OFF claiming 222 million faces in 400 bytes), and PCL 1.13
+// crashes on a .pcd without a DATA line. Throws FileError naming the file (and the header line at fault).
 void checkModelFile(const std::filesystem::path& file);
 
 // A file with triangles is read as a mesh and sampled; one without (PCD, vertex-only PLY) is read

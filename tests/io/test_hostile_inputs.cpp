@@ -140,6 +140,30 @@ TEST(HostileInputs, PlyClaimingATrillionVerticesIsRefusedFromTheHeader) {
   EXPECT_NE(e.find("1000000000000"), std::string::npos) << e;
 }
 
+// Found by fuzzing meshes: assimp's OFF importer allocated 3.5 GB for a face count of 222
+// million in a 400-byte file. The counts are now checked against the file size first, and a
+// binary STL's triangle count likewise.
+TEST(HostileInputs, OffAndStlCountsBeyondTheFileAreRefusedBeforeAssimp) {
+  const fs::path dir = scratchFolder();
+  writeText(dir / "m.off", "OFF\n# comment\n4 221998097 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n");
+  std::string e = errorOf([&] { loadModel(dir / "m.off"); });
+  EXPECT_NE(e.find("m.off:3: the header claims 221998097 faces but the file has only"),
+            std::string::npos) << e;
+  writeText(dir / "n.off", "OFF 9000000000 1 0\n");
+  e = errorOf([&] { readMesh(dir / "n.off"); });
+  EXPECT_NE(e.find("n.off:1: the header claims 9000000000 vertices"), std::string::npos) << e;
+  std::string stl(84, '\0');
+  const std::uint32_t n = 4000000000u;
+  std::memcpy(&stl[80], &n, 4);
+  writeBytes(dir / "m.stl", stl + std::string(100, '\0'));
+  e = errorOf([&] { loadModel(dir / "m.stl"); });
+  EXPECT_NE(e.find("m.stl: the binary STL header claims 4000000000 triangles but the file has only 184 bytes"),
+            std::string::npos) << e;
+  // A well-formed OFF still loads.
+  writeText(dir / "ok.off", "OFF\n4 2 0\n0 0 0\n0.1 0 0\n0 0.1 0\n0.1 0.1 0\n3 0 1 2\n3 1 3 2\n");
+  EXPECT_EQ(readMesh(dir / "ok.off").triangles.size(), 2u);
+}
+
 // ---- files that crash the parsers (found by the fuzzers) ----
 
 // The fuzzers' crash inputs: each is refused, and names the library that crashed.
