@@ -122,11 +122,21 @@ const fs::path& templateSession() {
   return folder;
 }
 
+namespace {
+Tally counts;
+}
+
+const Tally& tally() { return counts; }
+
 void expectRefusalOrSuccess(const std::function<void()>& read) {
+  ++counts.read;
   try {
     read();
-  } catch (const Error&) {
+  } catch (const Error& e) {
     // FileError (and Error): the refusal the readers promise for a bad file.
+    ++counts.refused;
+    if (std::string(e.what()).find(" crashed reading the file (") != std::string::npos)
+      ++counts.parserCrashed;
   }
 }
 

@@ -34,6 +34,13 @@ const std::filesystem::path& templateSession();
 // Runs `read` on the input and lets only the refusals the readers promise pass.
 void expectRefusalOrSuccess(const std::function<void()>& read);
 
+// What expectRefusalOrSuccess saw: inputs read, refused, and refused because a third-party parser
+// crashed in its child process (io/IsolatedRead.h). ReplayMain prints it.
+struct Tally {
+  long read = 0, refused = 0, parserCrashed = 0;
+};
+const Tally& tally();
+
 // Seeds for each target, from the simulator's output: file name in the corpus -> bytes.
 std::map<std::string, std::string> seedsFor(const std::string& target);
 

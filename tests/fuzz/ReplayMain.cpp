@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/fuzz/FuzzSupport.h"
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 
 int main(int argc, char** argv) {
@@ -46,6 +48,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "replaying %s (%zu bytes)\n", file.c_str(), bytes.size());
     LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
   }
-  std::printf("%zu inputs ran\n", inputs.size());
+  const auto& t = actuate::fuzz::tally();
+  std::printf("%zu inputs ran: %ld read, %ld refused, %ld of those crashed a third-party parser "
+              "(contained in its child process)\n",
+              inputs.size(), t.read - t.refused, t.refused, t.parserCrashed);
   return 0;
 }
