@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -11,6 +12,9 @@
 #include <system_error>
 
 #include "io/AudioFile.h"
+#include "io/CameraFile.h"
+#include "io/ResultWriter.h"
+#include "model/ColorMap.h"
 #include "io/ModelIO.h"
 #include "io/ProjectFile.h"
 #include "io/SessionWriter.h"
@@ -219,6 +223,38 @@ std::map<std::string, std::string> seedsFor(const std::string& target) {
         "</library_geometries><library_visual_scenes><visual_scene id=\"s\"><node><instance_geometry "
         "url=\"#g\"/></node></visual_scene></library_visual_scenes><scene><instance_visual_scene "
         "url=\"#s\"/></scene></COLLADA>\n";
+  } else if (target == "ground_truth") {
+    seeds["ground_truth.json"] = slurp(session / "ground_truth.json");
+  } else if (target == "camera") {
+    CameraSpec camera;
+    camera.position = Eigen::Vector3d(0.3, -0.4, 0.2);
+    camera.focalPoint = Eigen::Vector3d(0.01, 0.02, 0.0);
+    const fs::path file = scratchDir() / "seed-camera.json";
+    writeCameraFile(camera, file);
+    seeds["camera.json"] = slurp(file);
+  } else if (target == "result_ply") {
+    // A density cloud as `process` writes it, and event clouds (ASCII, with and without the
+    // trial and array properties).
+    SamplingOptions so;
+    so.count = 40;
+    const PointCloud model = sampleSurface(smallMesh(), so);
+    DensityResult density;
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      density.nPlus.push_back(static_cast<std::uint32_t>(i % 3));
+      density.nMinus.push_back(static_cast<std::uint32_t>(i % 2));
+      const auto n = density.nPlus.back() + density.nMinus.back();
+      density.F.push_back(n ? static_cast<float>(density.nPlus.back()) / n : NAN);
+    }
+    const fs::path file = scratchDir() / "seed-density.ply";
+    writeDensityCloud(model, density, ColorMap::byName("viridis"), file);
+    seeds["density.ply"] = slurp(file);
+    seeds["events.ply"] =
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+        "property double z\nproperty int trial\nproperty uchar array\nproperty float time\n"
+        "end_header\n0.1 0.2 0.3 0 1 2.5\n0.4 0.5 0.6 1 3 7.25\n";
+    seeds["bare.ply"] =
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+        "property float z\nend_header\n1 2 3\n";
   } else {
     throw std::invalid_argument("no such fuzz target: " + target);
   }
@@ -228,7 +264,8 @@ std::map<std::string, std::string> seedsFor(const std::string& target) {
 const char* const* targetNames() {
   static const char* const names[] = {"session_json", "tactile_csv", "poses_csv", "trials_csv",
                                       "wav",          "project",     "ply",       "pcd",
-                                      "mesh",         nullptr};
+                                      "mesh",         "ground_truth", "camera",    "result_ply",
+                                      nullptr};
   return names;
 }
 
