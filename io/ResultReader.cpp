@@ -76,7 +76,11 @@ DetectionResult readEventsCsv(const Session& session, const std::filesystem::pat
   DetectionResult result;
   while (csv.next()) {
     TrialDetection t;
-    t.trial = static_cast<int>(csv.integer(trialCol));
+    const long long trial = csv.integer(trialCol);
+    if (trial < 0 || trial > std::numeric_limits<int>::max())
+      csv.fail(trialCol, "expected a trial number from 0 to " +
+                             std::to_string(std::numeric_limits<int>::max()));
+    t.trial = static_cast<int>(trial);
     const long long actuated = csv.integer(actuatedCol);
     if (actuated != 0 && actuated != 1) csv.fail(actuatedCol, "expected 0 or 1");
     t.actuated = actuated == 1;
@@ -204,6 +208,24 @@ std::vector<Eigen::Vector3d> positions(const PlyColumns& c) {
   return p;
 }
 
+// A property that holds whole numbers (trial, array, counts) as an int. Converting a double out of
+// int's range is undefined behaviour, so the value is checked first (the fuzzer's 7e223).
+std::vector<int> integers(const std::vector<double>& values, const char* name,
+                          const std::filesystem::path& file) {
+  std::vector<int> out;
+  out.reserve(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double v = values[i];
+    if (!(v >= 0 && v <= std::numeric_limits<int>::max() && v == std::floor(v)))
+      throw FileError(file.string(), 0, "vertex " + std::to_string(i) + ": " + name,
+                      "expected a whole number from 0 to " +
+                          std::to_string(std::numeric_limits<int>::max()) + ", not " +
+                          std::to_string(v));
+    out.push_back(static_cast<int>(v));
+  }
+  return out;
+}
+
 }  // namespace
 
 DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
@@ -212,8 +234,8 @@ DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
   DensityCloud cloud;
   cloud.points = positions(c);
   cloud.F = *c.find("F");
-  for (double v : *c.find("n_plus")) cloud.nPlus.push_back(static_cast<int>(v));
-  for (double v : *c.find("n_minus")) cloud.nMinus.push_back(static_cast<int>(v));
+  cloud.nPlus = integers(*c.find("n_plus"), "n_plus", file);
+  cloud.nMinus = integers(*c.find("n_minus"), "n_minus", file);
   // Normals under either of the usual names (ours are nx ny nz).
   for (const auto& names : {std::array<const char*, 3>{"nx", "ny", "nz"},
                             std::array<const char*, 3>{"normal_x", "normal_y", "normal_z"}}) {
@@ -230,10 +252,8 @@ EventCloud readEventCloudPly(const std::filesystem::path& file) {
   const PlyColumns c = readPlyVertices(file, "point cloud", {"x", "y", "z"});
   EventCloud cloud;
   cloud.points = positions(c);
-  if (const auto* t = c.find("trial"))
-    for (double v : *t) cloud.trial.push_back(static_cast<int>(v));
-  if (const auto* a = c.find("array"))
-    for (double v : *a) cloud.array.push_back(static_cast<int>(v));
+  if (const auto* t = c.find("trial")) cloud.trial = integers(*t, "trial", file);
+  if (const auto* a = c.find("array")) cloud.array = integers(*a, "array", file);
   return cloud;
 }
 

@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
     LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
   }
   const auto& t = actuate::fuzz::tally();
-  std::printf("%zu inputs ran: %ld read, %ld refused, %ld of those crashed a third-party parser "
-              "(contained in its child process)\n",
-              inputs.size(), t.read - t.refused, t.refused, t.parserCrashed);
+  std::printf("%zu inputs ran, %ld reads: %ld refused, %ld of those because a third-party parser "
+              "crashed (contained in its child process)\n",
+              inputs.size(), t.read, t.refused, t.parserCrashed);
   return 0;
 }

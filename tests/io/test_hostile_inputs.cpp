@@ -17,6 +17,7 @@
 #include "io/IsolatedRead.h"
 #include "io/ModelIO.h"
 #include "io/ProjectFile.h"
+#include "io/ResultReader.h"
 #include "tests/io/SessionTestUtil.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -162,6 +163,24 @@ TEST(HostileInputs, OffAndStlCountsBeyondTheFileAreRefusedBeforeAssimp) {
   // A well-formed OFF still loads.
   writeText(dir / "ok.off", "OFF\n4 2 0\n0 0 0\n0.1 0 0\n0 0.1 0\n0.1 0.1 0\n3 0 1 2\n3 1 3 2\n");
   EXPECT_EQ(readMesh(dir / "ok.off").triangles.size(), 2u);
+}
+
+// Found by fuzzing the result folder's PLY reader: a trial of 7e223 was cast to int, which is
+// undefined behaviour. Whole-number properties are now checked first.
+TEST(HostileInputs, ResultPlyIntegersOutOfRangeAreRefused) {
+  const fs::path dir = scratchFolder();
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+      "property double z\nproperty double trial\nproperty int array\nend_header\n";
+  writeText(dir / "T.ply", head + "0 0 0 3 1\n0 0 0 7e223 1\n");
+  const std::string e = errorOf([&] { readEventCloudPly(dir / "T.ply"); });
+  EXPECT_NE(e.find("T.ply: vertex 1: trial: expected a whole number from 0 to 2147483647"),
+            std::string::npos) << e;
+  writeText(dir / "U.ply", head + "0 0 0 3 1\n0 0 0 2.5 1\n");
+  EXPECT_NE(errorOf([&] { readEventCloudPly(dir / "U.ply"); }).find("vertex 1: trial"),
+            std::string::npos);
+  writeText(dir / "V.ply", head + "0 0 0 3 1\n0 0 0 4 2\n");
+  EXPECT_EQ(readEventCloudPly(dir / "V.ply").trial, (std::vector<int>{3, 4}));
 }
 
 // ---- files that crash the parsers (found by the fuzzers) ----
