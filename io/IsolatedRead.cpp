@@ -115,10 +115,13 @@ void appendBytes(std::string& out, const void* data, std::size_t size) {
   if (size > 0) out.append(static_cast<const char*>(data), size);
 }
 
+void ByteReader::truncated() const {
+  throw FileError(file_, 0, "", "internal error: the reader's result is truncated");
+}
+
 void ByteReader::read(void* data, std::size_t size) {
   if (size == 0) return;  // data may be an empty vector's null pointer
-  if (size > remaining())
-    throw FileError(file_, 0, "", "internal error: the reader's result is truncated");
+  if (size > remaining()) truncated();
   std::memcpy(data, bytes_.data() + pos_, size);
   pos_ += size;
 }

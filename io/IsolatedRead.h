@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace actuate::detail {
 
@@ -46,6 +47,12 @@ template <typename T>
 void appendValue(std::string& out, const T& value) {
   appendBytes(out, &value, sizeof value);
 }
+// A vector as its element count and its bytes (trivially copyable elements: Eigen vectors, ints).
+template <typename T>
+void appendVector(std::string& out, const std::vector<T>& v) {
+  appendValue(out, static_cast<std::uint64_t>(v.size()));
+  appendBytes(out, v.data(), v.size() * sizeof(T));
+}
 class ByteReader {
  public:
   ByteReader(const std::string& bytes, std::string file) : bytes_(bytes), file_(std::move(file)) {}
@@ -56,10 +63,20 @@ class ByteReader {
     read(&v, sizeof v);
     return v;
   }
+  // What appendVector wrote; the count is checked against the bytes left before allocating.
+  template <typename T>
+  std::vector<T> vector() {
+    const auto n = value<std::uint64_t>();
+    if (n > remaining() / sizeof(T)) truncated();
+    std::vector<T> v(n);
+    read(v.data(), n * sizeof(T));
+    return v;
+  }
   std::size_t remaining() const { return bytes_.size() - pos_; }
 
  private:
   const std::string& bytes_;
+  [[noreturn]] void truncated() const;
   std::string file_;
   std::size_t pos_ = 0;
 };

@@ -312,10 +312,8 @@ std::string serializeImport(const MeshImport& m) {
   std::string out;
   detail::appendValue(out, static_cast<char>(m.mesh ? 'M' : 'N'));
   if (!m.mesh) return out + m.problem;
-  detail::appendValue(out, static_cast<std::uint64_t>(m.mesh->vertices.size()));
-  detail::appendValue(out, static_cast<std::uint64_t>(m.mesh->triangles.size()));
-  detail::appendBytes(out, m.mesh->vertices.data(), m.mesh->vertices.size() * sizeof(Eigen::Vector3d));
-  detail::appendBytes(out, m.mesh->triangles.data(), m.mesh->triangles.size() * sizeof(Eigen::Vector3i));
+  detail::appendVector(out, m.mesh->vertices);
+  detail::appendVector(out, m.mesh->triangles);
   return out;
 }
 
@@ -326,14 +324,9 @@ MeshImport deserializeImport(const std::string& bytes, const std::string& file) 
     m.problem = bytes.substr(1);
     return m;
   }
-  const auto nv = in.value<std::uint64_t>(), nt = in.value<std::uint64_t>();
-  if (nv > in.remaining() / sizeof(Eigen::Vector3d) || nt > in.remaining() / sizeof(Eigen::Vector3i))
-    throw FileError(file, 0, "", "internal error: the reader's result is truncated");
   Mesh mesh;
-  mesh.vertices.resize(nv);
-  mesh.triangles.resize(nt);
-  in.read(mesh.vertices.data(), nv * sizeof(Eigen::Vector3d));
-  in.read(mesh.triangles.data(), nt * sizeof(Eigen::Vector3i));
+  mesh.vertices = in.vector<Eigen::Vector3d>();
+  mesh.triangles = in.vector<Eigen::Vector3i>();
   m.mesh = std::move(mesh);
   return m;
 }
@@ -466,6 +459,12 @@ void applyUnits(LoadedModel& model, const fs::path& file, const ModelLoadOptions
   for (auto& p : model.cloud.points) p *= scale;
 }
 
+// The checks of formats whose counts only assimp reads (PLY and PCD have their own callers).
+void checkMeshHeader(const fs::path& file, const std::string& ext, std::uintmax_t size) {
+  if (ext == ".off") checkOffHeader(file, size);
+  if (ext == ".stl") checkStlHeader(file, size);
+}
+
 }  // namespace
 
 void checkModelFile(const fs::path& file) {
@@ -473,13 +472,12 @@ void checkModelFile(const fs::path& file) {
   const std::string ext = lowerExtension(file);
   if (ext == ".ply") checkPlyHeader(file, size);
   if (ext == ".pcd") checkPcdHeader(file, size);
-  if (ext == ".off") checkOffHeader(file, size);
-  if (ext == ".stl") checkStlHeader(file, size);
+  checkMeshHeader(file, ext, size);
 }
 
 Mesh readMesh(const fs::path& file) {
   const std::uintmax_t size = requireNonEmptyFile(file);
-  checkModelFile(file);
+  checkMeshHeader(file, lowerExtension(file), size);
   // assimp's message for a PLY without faces ("all meshes are orphaned") does not say that.
   if (lowerExtension(file) == ".ply" && checkPlyHeader(file, size).faces == 0)
     throw FileError(file.string(), 0, "", "the PLY declares no faces: a point cloud, not a mesh");
@@ -514,7 +512,8 @@ LoadedModel loadModel(const fs::path& file, const ModelLoadOptions& options) {
   LoadedModel model;
   const std::string ext = lowerExtension(file);
   const std::uintmax_t size = requireNonEmptyFile(file);
-  checkModelFile(file);
+  // PLY's header is checked just below, PCD's in readPointCloud.
+  checkMeshHeader(file, ext, size);
   // A PLY is a mesh or a scan, and its header says which. A scan goes to PCL, which keeps its
   // normals (assimp refuses a PLY without faces: "all meshes are orphaned").
   const bool isCloud =

@@ -208,21 +208,14 @@ PointCloud readPointCloud(const fs::path& file, const std::function<bool(double)
                       std::string("PCL cannot read it as a ") + (ply ? "PLY" : "PCD") + " file");
     const PointCloud cloud = fromBlob(blob, file);
     std::string out;
-    detail::appendValue(out, static_cast<std::uint64_t>(cloud.points.size()));
-    detail::appendValue(out, static_cast<std::uint64_t>(cloud.normals.size()));
-    detail::appendBytes(out, cloud.points.data(), cloud.points.size() * sizeof(Eigen::Vector3d));
-    detail::appendBytes(out, cloud.normals.data(), cloud.normals.size() * sizeof(Eigen::Vector3d));
+    detail::appendVector(out, cloud.points);
+    detail::appendVector(out, cloud.normals);
     return out;
   }, isolation);
   detail::ByteReader in(bytes, name);
-  const auto np = in.value<std::uint64_t>(), nn = in.value<std::uint64_t>();
-  if (np > in.remaining() / sizeof(Eigen::Vector3d) || nn > np)
-    throw FileError(name, 0, "", "internal error: the reader's result is truncated");
   PointCloud cloud;
-  cloud.points.resize(np);
-  cloud.normals.resize(nn);
-  in.read(cloud.points.data(), np * sizeof(Eigen::Vector3d));
-  in.read(cloud.normals.data(), nn * sizeof(Eigen::Vector3d));
+  cloud.points = in.vector<Eigen::Vector3d>();
+  cloud.normals = in.vector<Eigen::Vector3d>();
   return cloud;
 }
 
