@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "app/DemoSession.h"
+#include "tests/GridStl.h"
 #include "app/Document.h"
 #include "app/MainWindow.h"
 #include "io/ProjectFile.h"
@@ -337,29 +338,9 @@ TEST_F(MainWindowTest, AnotherModelReplacesTheModelAndKeepsTheSession) {
   EXPECT_EQ(window->document()->modelCloud().size(), points);
 }
 
-// A binary STL of a w x w grid of triangles (2 w^2 faces), 20 cm across.
-void writeGridStl(const fs::path& file, int w) {
-  std::ofstream out(file, std::ios::binary);
-  char header[80] = {};
-  out.write(header, 80);
-  const std::uint32_t n = static_cast<std::uint32_t>(2 * w * w);
-  out.write(reinterpret_cast<const char*>(&n), 4);
-  const float s = 0.2f / static_cast<float>(w);
-  for (int i = 0; i < w; ++i)
-    for (int j = 0; j < w; ++j)
-      for (int t = 0; t < 2; ++t) {
-        const float x = i * s, y = j * s;
-        const float v[12] = {0, 0, 1, x, y, 0, t ? x + s : x + s, t ? y + s : y, 0,
-                             t ? x : x + s, y + s, 0};
-        out.write(reinterpret_cast<const char*>(v), sizeof v);
-        const std::uint16_t attr = 0;
-        out.write(reinterpret_cast<const char*>(&attr), 2);
-      }
-}
-
 TEST_F(MainWindowTest, AMillionFaceModelLoadsInTheBackgroundAndStopCancelsIt) {
   const fs::path big = workDir() / "grid-1M.stl";
-  if (!fs::exists(big)) writeGridStl(big, 708);  // 1,002,528 faces, 50 MB
+  if (!fs::exists(big)) test::writeGridStl(big, 708);  // 1,002,528 faces, 50 MB
   const std::size_t points = window->document()->modelCloud().size();
   QSignalSpy loaded(window.get(), &MainWindow::modelLoaded);
   QSignalSpy failed(window.get(), &MainWindow::loadFailed);
