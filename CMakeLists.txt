@@ -49,6 +49,7 @@ string(REPLACE "-D" "" ACTUATE_PCL_DEFINITIONS "${PCL_DEFINITIONS}")
 configure_file(model/Version.h.in ${CMAKE_BINARY_DIR}/generated/actuate/Version.h @ONLY)
 
 add_subdirectory(model)
+add_subdirectory(sim)
 add_subdirectory(io)
 if(ACTUATE_BUILD_GUI)
   add_subdirectory(widgets)

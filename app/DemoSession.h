@@ -2,8 +2,8 @@
 #include <filesystem>
 #include <functional>
 
-#include "model/SessionSimulator.h"
-#include "model/ToolModel.h"
+#include "sim/SessionSimulator.h"
+#include "sim/ToolModel.h"
 
 namespace actuate {
 

@@ -13,7 +13,7 @@ target_include_directories(bench_detection SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS}
 
 # eval_registration: accuracy of automatic and seeded registration on simulated sessions.
 add_executable(eval_registration eval_registration.cpp)
-target_link_libraries(eval_registration PRIVATE actuate_model actuate_warnings)
+target_link_libraries(eval_registration PRIVATE actuate_sim actuate_warnings)
 
 # bench_density: grid density on 1M model points against brute force.
 add_executable(bench_density bench_density.cpp)
@@ -22,7 +22,7 @@ target_link_libraries(bench_density PRIVATE actuate_model benchmark::benchmark a
 # bench_render: offscreen frames of 100k and 1M points (needs X: run under xvfb-run).
 if(ACTUATE_BUILD_GUI)
   add_executable(bench_render bench_render.cpp)
-  target_link_libraries(bench_render PRIVATE actuate_scene benchmark::benchmark actuate_warnings
+  target_link_libraries(bench_render PRIVATE actuate_scene actuate_sim benchmark::benchmark actuate_warnings
     ${ACTUATE_SCENE_VTK})
   vtk_module_autoinit(TARGETS bench_render MODULES ${ACTUATE_SCENE_VTK})
 endif()

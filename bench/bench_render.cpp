@@ -17,7 +17,7 @@
 #include <map>
 
 #include "model/Random.h"
-#include "model/ToolModel.h"
+#include "sim/ToolModel.h"
 #include "widgets/OffscreenRenderer.h"
 #include "widgets/Scene.h"
 

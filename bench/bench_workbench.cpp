@@ -13,8 +13,8 @@
 #include <functional>
 
 #include "app/DemoSession.h"
-#include "app/Document.h"
-#include "app/MainWindow.h"
+#include "app/gui/Document.h"
+#include "app/gui/MainWindow.h"
 #include "widgets/ParametersPanel.h"
 
 using namespace actuate;

@@ -17,8 +17,8 @@
 #include "model/DensityEstimator.h"
 #include "model/Pipeline.h"
 #include "model/Random.h"
-#include "model/SessionSimulator.h"
-#include "model/ToolModel.h"
+#include "sim/SessionSimulator.h"
+#include "sim/ToolModel.h"
 
 using namespace actuate;
 

@@ -1,1 +1,1 @@
-actuate_add_gtest(test_detect SOURCES test_spectrogram.cpp test_detector.cpp test_simulated_detection.cpp LIBS actuate_model)
+actuate_add_gtest(test_detect SOURCES test_spectrogram.cpp test_detector.cpp test_simulated_detection.cpp LIBS actuate_sim)

@@ -5,8 +5,8 @@
 
 #include "model/DetectionEvaluation.h"
 #include "model/EventDetector.h"
-#include "model/SessionSimulator.h"
-#include "model/ToolModel.h"
+#include "sim/SessionSimulator.h"
+#include "sim/ToolModel.h"
 
 using namespace actuate;
 

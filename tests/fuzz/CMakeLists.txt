@@ -5,7 +5,7 @@
 # crash regressions in regressions/<target>/. With -DACTUATE_BUILD_FUZZ=ON (the fuzz preset,
 # clang): fuzz_<target>, linked with libFuzzer; tests/fuzz/run-fuzzers.sh runs them.
 add_library(actuate_fuzz_support STATIC FuzzSupport.cpp)
-target_link_libraries(actuate_fuzz_support PUBLIC actuate_io PRIVATE actuate_warnings)
+target_link_libraries(actuate_fuzz_support PUBLIC actuate_io actuate_sim PRIVATE actuate_warnings)
 
 add_executable(fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE actuate_fuzz_support actuate_warnings)

@@ -19,8 +19,8 @@
 #include "io/ProjectFile.h"
 #include "io/SessionWriter.h"
 #include "model/Error.h"
-#include "model/SessionSimulator.h"
-#include "model/ToolModel.h"
+#include "sim/SessionSimulator.h"
+#include "sim/ToolModel.h"
 
 namespace actuate::fuzz {
 

@@ -21,8 +21,8 @@
 
 #include "app/DemoSession.h"
 #include "tests/GridStl.h"
-#include "app/Document.h"
-#include "app/MainWindow.h"
+#include "app/gui/Document.h"
+#include "app/gui/MainWindow.h"
 #include "io/ProjectFile.h"
 #include "model/Error.h"
 #include "model/Registration.h"

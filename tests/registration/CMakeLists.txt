@@ -1,2 +1,2 @@
 actuate_add_gtest(test_registration SOURCES test_registration.cpp test_density.cpp
-  test_registration_accuracy.cpp LIBS actuate_io)
+  test_registration_accuracy.cpp LIBS actuate_io actuate_sim)

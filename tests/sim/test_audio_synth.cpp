@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "model/AudioSynth.h"
+#include "sim/AudioSynth.h"
 
 namespace actuate {
 namespace {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "model/Error.h"
-#include "model/SessionSimulator.h"
+#include "sim/SessionSimulator.h"
 
 namespace actuate {
 namespace {

@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "model/Error.h"
-#include "model/ToolModel.h"
+#include "sim/ToolModel.h"
 
 namespace actuate {
 namespace {

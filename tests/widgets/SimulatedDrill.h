@@ -6,8 +6,8 @@
 
 #include "model/EventDetector.h"
 #include "model/Session.h"
-#include "model/SessionSimulator.h"
-#include "model/ToolModel.h"
+#include "sim/SessionSimulator.h"
+#include "sim/ToolModel.h"
 
 namespace actuate::testing {
 

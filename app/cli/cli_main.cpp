@@ -1,3 +1,3 @@
-#include "app/CliCommands.h"
+#include "app/cli/CliCommands.h"
 
 int main(int argc, char** argv) { return actuate::runCli(argc, argv); }

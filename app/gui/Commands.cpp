@@ -1,6 +1,6 @@
-#include "app/Commands.h"
+#include "app/gui/Commands.h"
 
-#include "app/Document.h"
+#include "app/gui/Document.h"
 
 namespace actuate {
 

@@ -5,8 +5,8 @@
 #include <iostream>
 #include <memory>
 
-#include "app/CliCommands.h"
-#include "app/Snapshot.h"
+#include "app/cli/CliCommands.h"
+#include "app/cli/Snapshot.h"
 #include "io/ProjectFile.h"
 #include "model/Error.h"
 

@@ -1,4 +1,4 @@
-#include "app/DetectionOptions.h"
+#include "app/cli/DetectionOptions.h"
 
 #include <nlohmann/json.hpp>
 

@@ -4,7 +4,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "app/CliCommands.h"
+#include "app/cli/CliCommands.h"
 #include "io/SessionReader.h"
 #include "model/Error.h"
 #include "model/SessionSummary.h"

@@ -15,8 +15,8 @@
 #include "app/DemoSession.h"
 
 #include "actuate/Version.h"
-#include "app/Document.h"
-#include "app/MainWindow.h"
+#include "app/gui/Document.h"
+#include "app/gui/MainWindow.h"
 
 namespace {
 

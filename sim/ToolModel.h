@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "Mesh.h"
+#include "model/Mesh.h"
 
 namespace actuate {
 

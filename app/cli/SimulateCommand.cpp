@@ -4,9 +4,9 @@
 #include <iostream>
 #include <memory>
 
-#include "app/CliCommands.h"
+#include "app/cli/CliCommands.h"
 #include "app/DemoSession.h"
-#include "app/ProgressReporter.h"
+#include "app/cli/ProgressReporter.h"
 #include "io/ModelIO.h"
 #include "model/Error.h"
 

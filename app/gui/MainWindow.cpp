@@ -1,4 +1,4 @@
-#include "app/MainWindow.h"
+#include "app/gui/MainWindow.h"
 
 #include <QApplication>
 #include <QCloseEvent>
@@ -45,7 +45,7 @@
 #include <map>
 
 #include "app/DemoSession.h"
-#include "app/Document.h"
+#include "app/gui/Document.h"
 #include "io/EventsWriter.h"
 #include "io/ModelIO.h"
 #include "io/ProjectFile.h"
@@ -55,7 +55,7 @@
 #include "model/ColorMap.h"
 #include "model/Error.h"
 #include "model/SessionSummary.h"
-#include "model/ToolModel.h"
+#include "sim/ToolModel.h"
 #include "widgets/ModelView.h"
 #include "widgets/ParametersPanel.h"
 #include "widgets/TactileHeatmapView.h"

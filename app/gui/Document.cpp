@@ -1,4 +1,4 @@
-#include "app/Document.h"
+#include "app/gui/Document.h"
 
 #include <QFutureWatcher>
 #include <QMetaObject>
@@ -6,7 +6,7 @@
 #include <QThreadPool>
 #include <QtConcurrent/QtConcurrent>
 
-#include "app/Commands.h"
+#include "app/gui/Commands.h"
 #include "io/ProjectFile.h"
 #include "model/Error.h"
 

@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <functional>
 
-#include "AudioSynth.h"
-#include "Session.h"
-#include "ToolModel.h"
+#include "sim/AudioSynth.h"
+#include "model/Session.h"
+#include "sim/ToolModel.h"
 
 namespace actuate {
 

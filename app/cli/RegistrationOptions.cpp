@@ -1,4 +1,4 @@
-#include "app/RegistrationOptions.h"
+#include "app/cli/RegistrationOptions.h"
 
 #include <cstdio>
 #include <nlohmann/json.hpp>

@@ -12,15 +12,15 @@
 #include <optional>
 
 #include "actuate/Version.h"
-#include "app/CliCommands.h"
-#include "app/DetectionOptions.h"
-#include "app/ProgressReporter.h"
-#include "app/RegistrationOptions.h"
+#include "app/cli/CliCommands.h"
+#include "app/cli/DetectionOptions.h"
+#include "app/cli/ProgressReporter.h"
+#include "app/cli/RegistrationOptions.h"
 #ifdef ACTUATE_HAVE_RENDER
-#include "app/Snapshot.h"
+#include "app/cli/Snapshot.h"
 #include "widgets/OffscreenRenderer.h"
 #endif
-#include "app/Sha256.h"
+#include "app/cli/Sha256.h"
 #include "io/EventsWriter.h"
 #include "io/LibraryVersions.h"
 #include "io/ModelIO.h"

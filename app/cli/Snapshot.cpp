@@ -1,4 +1,4 @@
-#include "app/Snapshot.h"
+#include "app/cli/Snapshot.h"
 
 #include <chrono>
 #include <cmath>

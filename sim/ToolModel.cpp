@@ -1,9 +1,9 @@
-#include "ToolModel.h"
+#include "sim/ToolModel.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "Error.h"
+#include "model/Error.h"
 
 namespace actuate {
 

@@ -1,4 +1,4 @@
-#include "SessionSimulator.h"
+#include "sim/SessionSimulator.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -10,9 +10,9 @@
 #include <optional>
 #include <sstream>
 
-#include "Error.h"
-#include "Mesh.h"
-#include "Random.h"
+#include "model/Error.h"
+#include "model/Mesh.h"
+#include "model/Random.h"
 
 namespace actuate {
 

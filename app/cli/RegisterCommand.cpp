@@ -6,10 +6,10 @@
 #include <iostream>
 #include <memory>
 
-#include "app/CliCommands.h"
-#include "app/ProgressReporter.h"
-#include "app/RegistrationOptions.h"
-#include "app/Sha256.h"
+#include "app/cli/CliCommands.h"
+#include "app/cli/ProgressReporter.h"
+#include "app/cli/RegistrationOptions.h"
+#include "app/cli/Sha256.h"
 #include "io/ModelIO.h"
 #include "io/TransformFile.h"
 #include "model/Error.h"

@@ -4,9 +4,9 @@
 #include <iostream>
 #include <memory>
 
-#include "app/CliCommands.h"
-#include "app/DetectionOptions.h"
-#include "app/ProgressReporter.h"
+#include "app/cli/CliCommands.h"
+#include "app/cli/DetectionOptions.h"
+#include "app/cli/ProgressReporter.h"
 #include "io/EventsWriter.h"
 #include "io/ParamsJson.h"
 #include "io/SessionReader.h"

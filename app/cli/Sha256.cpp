@@ -1,5 +1,5 @@
 // OpenSSL's EVP interface: the digest the distribution maintains, rather than one of our own.
-#include "app/Sha256.h"
+#include "app/cli/Sha256.h"
 
 #include <openssl/evp.h>
 

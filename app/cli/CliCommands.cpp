@@ -1,4 +1,4 @@
-#include "app/CliCommands.h"
+#include "app/cli/CliCommands.h"
 
 #include <iostream>
 

@@ -1,10 +1,10 @@
-#include "AudioSynth.h"
+#include "sim/AudioSynth.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-#include "Random.h"
+#include "model/Random.h"
 
 namespace actuate {
 

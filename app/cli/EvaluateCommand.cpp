@@ -13,8 +13,8 @@
 #include <optional>
 #include <sstream>
 
-#include "app/CliCommands.h"
-#include "app/Sha256.h"
+#include "app/cli/CliCommands.h"
+#include "app/cli/Sha256.h"
 #include "io/ResultReader.h"
 #include "io/SessionReader.h"
 #include "io/TransformFile.h"
