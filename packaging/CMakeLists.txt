@@ -1,10 +1,12 @@
-# packaging/: the desktop entry, icon and MIME type, and the .deb (CPack):
+# packaging/: the desktop entry, icon (resources/actuate.svg) and MIME type, and the .deb (CPack):
 #   cmake --build build --target package     -> build/actuate_<version>_<arch>.deb
 # The package depends on the runtime libraries the executables link (dpkg-shlibdeps finds them:
-# Debian's runtime packages, not the -dev ones).
+# Debian's runtime packages, not the -dev ones), and on the plugins Qt loads at run time, which
+# no executable links and dpkg-shlibdeps therefore misses: libqt5svg5 draws the SVG icons.
 if(ACTUATE_BUILD_GUI)
   install(FILES actuate.desktop DESTINATION share/applications)
-  install(FILES actuate.svg DESTINATION share/icons/hicolor/scalable/apps)
+  install(FILES ${PROJECT_SOURCE_DIR}/resources/actuate.svg
+    DESTINATION share/icons/hicolor/scalable/apps)
   install(FILES actuate-mime.xml DESTINATION share/mime/packages RENAME actuate.xml)
 endif()
 
@@ -17,6 +19,10 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# Added to what dpkg-shlibdeps finds: the qsvg icon engine and image plugins (resources/).
+if(ACTUATE_BUILD_GUI)
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libqt5svg5")
+endif()
 # Xvfb and xauth for rendering on machines without a display (actuate-cli render under xvfb-run).
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "xvfb, xauth")
 set(CPACK_STRIP_FILES ON)
