@@ -15,6 +15,9 @@ namespace actuate {
 
 namespace {
 
+constexpr const char* kNoModelPoints =
+    "no model points: open a model before estimating the density (the model cloud is empty)";
+
 void checkParams(const DensityParams& p) {
   if (!(p.radius > 0) || !std::isfinite(p.radius)) throw Error("density radius d must be positive");
   if (p.minEvidence < 1) throw Error("minimum evidence must be at least 1");
@@ -100,8 +103,10 @@ void finish(DensityResult& r, int minEvidence) {
   }
 }
 
-// Checks the parameters and sizes the result for `points` model points, counts at zero.
+// Checks the model and the parameters and sizes the result for the model's points, counts at
+// zero. An empty model is refused: there is nothing to estimate F on (a session without a model).
 DensityResult emptyResult(std::size_t points, const DensityParams& params) {
+  if (points == 0) throw Error(kNoModelPoints);
   checkParams(params);
   DensityResult r;
   r.F.resize(points);

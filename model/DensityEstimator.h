@@ -48,13 +48,16 @@ struct DensityResult {
 // brute force's own test; box decisions are conservative, see DensityEstimator.cpp). The peak's
 // nearest model point of each A+ comes from the same trees, the one of the centre from one pass
 // over the model. Chunks go to params.threads threads. Non-finite model points count nothing
-// (as in the brute force); a non-finite event point is an error.
+// (as in the brute force); a non-finite event point is an error. Throws Error for an empty model
+// ("no model points": a session without a model has nothing to estimate F on) and for bad
+// parameters.
 DensityResult estimateDensity(const std::vector<Eigen::Vector3d>& modelPoints,
                               const std::vector<Eigen::Vector3d>& positives,
                               const std::vector<Eigen::Vector3d>& negatives,
                               const DensityParams& params);
 
-// The reference: every model point against every event point. For tests and benchmarks.
+// The reference: every model point against every event point. For tests and benchmarks. Throws
+// Error for an empty model and for bad parameters, as estimateDensity does.
 DensityResult estimateDensityBruteForce(const std::vector<Eigen::Vector3d>& modelPoints,
                                         const std::vector<Eigen::Vector3d>& positives,
                                         const std::vector<Eigen::Vector3d>& negatives,

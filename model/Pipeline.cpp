@@ -1,5 +1,7 @@
 #include "Pipeline.h"
 
+#include <string>
+
 #include "Error.h"
 
 namespace actuate {
@@ -22,7 +24,15 @@ std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& poin
 Pipeline::Pipeline(const Session& session, PointCloud modelCloud)
     : session_(session), model_(std::move(modelCloud)),
       detector_(std::make_unique<EventDetector>(session)) {
-  registrationEngine_.setTarget(model_);
+  // Without a model (the format makes it optional) detection still runs; registration and
+  // density refuse (requireModel). A model with points must be a valid target.
+  if (!model_.points.empty()) registrationEngine_.setTarget(model_);
+}
+
+void Pipeline::requireModel(const char* stage) const {
+  if (model_.points.empty())
+    throw Error(std::string("no model points: open a model before ") + stage +
+                " (the session has none, or the model cloud is empty)");
 }
 
 Pipeline::~Pipeline() = default;
@@ -38,6 +48,7 @@ const DetectionResult& Pipeline::detect(const DetectionParams& params, const Pro
 const RegistrationResult& Pipeline::registerEvents(const RegistrationParams& params,
                                                    const ManualSeed& seed,
                                                    const Progress& progress) {
+  requireModel("registering the events");
   if (!detection_) throw Error("detect events before registering them");
   const PointCloud c = combinedEventCloud(detection_->clouds);
   pairFit_.reset();
@@ -58,6 +69,7 @@ Eigen::Matrix4d Pipeline::modelFromRobot() const {
 }
 
 const DensityResult& Pipeline::density(const DensityParams& params) {
+  requireModel("estimating the density");
   if (!detection_) throw Error("detect events before estimating the density");
   const bool same = densityParams_ && densityParams_->radius == params.radius &&
                     densityParams_->minEvidence == params.minEvidence &&

@@ -39,7 +39,10 @@ std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& poin
 class Pipeline {
  public:
   using Progress = std::function<bool(double)>;
-  // Keeps a reference to the session; the model cloud is copied.
+  // Keeps a reference to the session; the model cloud is copied. An empty model cloud (a session
+  // without a model) is accepted: detect() works, registerEvents() and density() throw Error
+  // ("no model points"). A model cloud with points must be a valid registration target (at least
+  // 3 points, all finite), or this throws Error.
   Pipeline(const Session& session, PointCloud modelCloud);
   ~Pipeline();
 
@@ -60,6 +63,9 @@ class Pipeline {
   EventDetector& detector() { return *detector_; }
 
  private:
+  // Throws Error("no model points: ...") when the model cloud is empty.
+  void requireModel(const char* stage) const;
+
   const Session& session_;
   PointCloud model_;
   std::unique_ptr<EventDetector> detector_;

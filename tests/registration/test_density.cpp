@@ -105,6 +105,35 @@ TEST(Density, BadParametersAreErrors) {
   EXPECT_THROW(estimateDensity({{0, 0, 0}}, {{NAN, 0, 0}}, {}, p), Error);
 }
 
+// A session without a model (the format makes it optional) gave the density an empty model cloud,
+// and estimateDensity read past it (SIGSEGV in the workbench). Both estimates refuse it, with
+// events and without, whatever the threads.
+TEST(Density, AnEmptyModelIsRefusedNotReadPast) {
+  const std::vector<Eigen::Vector3d> pos = {{0.01, 0, 0}, {0, 0.02, 0}}, neg = {{0.1, 0, 0}};
+  for (int threads : {0, 1, 2}) {
+    DensityParams p;
+    p.threads = threads;
+    for (bool events : {true, false}) {
+      SCOPED_TRACE("threads " + std::to_string(threads) + (events ? ", events" : ", no events"));
+      const std::vector<Eigen::Vector3d> plus = events ? pos : std::vector<Eigen::Vector3d>{};
+      const std::vector<Eigen::Vector3d> minus = events ? neg : std::vector<Eigen::Vector3d>{};
+      for (bool brute : {false, true}) {
+        try {
+          if (brute)
+            estimateDensityBruteForce({}, plus, minus, p);
+          else
+            estimateDensity({}, plus, minus, p);
+          ADD_FAILURE() << (brute ? "the brute force" : "estimateDensity")
+                        << " accepted an empty model";
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find("no model points: open a model"), std::string::npos)
+              << e.what();
+        }
+      }
+    }
+  }
+}
+
 TEST(Density, PeakStaysWithTheActuatingTouchesWhereFsMaximumDrifts) {
   // A flat 30 x 30 cm plate explored around a functional part at the origin: A+ within 1.5 cm,
   // A- around it out to 5 cm (denser near the middle, as a robot exploring around a suspected

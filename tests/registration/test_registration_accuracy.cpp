@@ -9,12 +9,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <future>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "model/DensityEstimator.h"
+#include "model/Error.h"
 #include "model/Pipeline.h"
 #include "model/Random.h"
 #include "sim/SessionSimulator.h"
@@ -120,6 +123,40 @@ double distanceTo(const PointCloud& model, std::ptrdiff_t index, const Eigen::Ve
 }
 
 }  // namespace
+
+// A session without a model: the pipeline detects, and registration and density refuse with an
+// Error that asks for the model (the constructor used to refuse the empty target outright, and
+// the density read past an empty model cloud).
+TEST(Pipeline, WithoutAModelDetectsAndRefusesRegistrationAndDensity) {
+  SimulatorParams sim;
+  sim.trials = 6;
+  sim.seed = 6;
+  const Session session = simulateSession(makeDrill(), sim);
+  std::unique_ptr<Pipeline> pipeline;
+  ASSERT_NO_THROW(pipeline = std::make_unique<Pipeline>(session, PointCloud{}));
+  const DetectionResult& detection = pipeline->detect(DetectionParams{});
+  EXPECT_EQ(detection.trials.size(), session.trials.size());
+  EXPECT_FALSE(detection.clouds.tactile.empty());
+  auto expectRefusal = [](const std::function<void()>& stage, const char* what) {
+    try {
+      stage();
+      ADD_FAILURE() << what << " ran without a model";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("no model points: open a model"), std::string::npos)
+          << what << ": " << e.what();
+    }
+  };
+  expectRefusal([&] { pipeline->registerEvents(RegistrationParams{}); }, "registration");
+  ManualSeed seed;
+  seed.transform = Eigen::Matrix4d::Identity();
+  expectRefusal([&] { pipeline->registerEvents(RegistrationParams{}, seed); }, "seeded ICP");
+  expectRefusal([&] { pipeline->density(DensityParams{}); }, "density");
+  EXPECT_EQ(pipeline->registration(), nullptr);
+  // Detection goes on working after the refusals.
+  DetectionParams lower;
+  lower.tactile.sigma = 2.0;
+  EXPECT_EQ(pipeline->detect(lower).trials.size(), session.trials.size());
+}
 
 TEST(RegistrationAccuracy, DrillRegistersAndItsPeakFindsTheTrigger) {
   const ToolModel tool = makeDrill();
