@@ -17,18 +17,15 @@ double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-struct Background {
-  std::vector<float> mean, std;
-  std::size_t used = 0;  // samples in the window
-};
-
 // Mean and (population) standard deviation of each of `channels` channels over rows
 // [begin, end) of a row-major table, with the standard deviation floored.
 template <typename RowFn>
-Background makeBackground(std::size_t begin, std::size_t end, int channels, double stdFloor,
-                          RowFn row) {
-  Background bg;
-  bg.used = end > begin ? end - begin : 0;
+ChannelBackground makeBackground(std::size_t begin, std::size_t end, int channels, double stdFloor,
+                                 RowFn row) {
+  ChannelBackground bg;
+  bg.begin = begin;
+  bg.end = std::max(begin, end);
+  const std::size_t used = bg.end - bg.begin;
   std::vector<double> sum(static_cast<std::size_t>(channels), 0.0), sq(sum);
   for (std::size_t r = begin; r < end; ++r) {
     const float* v = row(r);
@@ -41,7 +38,7 @@ Background makeBackground(std::size_t begin, std::size_t end, int channels, doub
   bg.std.resize(static_cast<std::size_t>(channels));
   for (int c = 0; c < channels; ++c) {
     const auto i = static_cast<std::size_t>(c);
-    const double n = std::max<double>(1.0, static_cast<double>(bg.used));
+    const double n = std::max<double>(1.0, static_cast<double>(used));
     const double m = sum[i] / n;
     const double var = std::max(0.0, sq[i] / n - m * m);
     bg.mean[i] = static_cast<float>(m);
@@ -51,13 +48,10 @@ Background makeBackground(std::size_t begin, std::size_t end, int channels, doub
 }
 
 // Deviations of one row against a background, in sigmas.
-inline void deviations(const float* v, const Background& bg, int channels, bool twoSided,
+inline void deviations(const float* v, const ChannelBackground& bg, int channels, bool twoSided,
                        float* out) {
-  for (int c = 0; c < channels; ++c) {
-    const auto i = static_cast<std::size_t>(c);
-    const float z = (v[c] - bg.mean[i]) / bg.std[i];
-    out[c] = twoSided ? std::abs(z) : z;
-  }
+  for (int c = 0; c < channels; ++c)
+    out[c] = deviation(bg.z(static_cast<std::size_t>(c), v[c]), twoSided);
 }
 
 // Number of entries >= sigma in a descending row.
@@ -113,6 +107,7 @@ struct EventDetector::Cache {
     std::vector<float> atActuation;  // cells' deviations at actuate_start (empty if no sample)
     double actuationSampleTime = 0;
     bool shortBackground = false;
+    ChannelBackground background;  // empty when the window holds no sample
   };
   std::optional<ChannelDetectorParams> tactileBackground;
   std::vector<std::vector<TactileTable>> tactile;  // [trial][array]
@@ -171,8 +166,8 @@ void EventDetector::prepare(const DetectionParams& params,
       tab.shortBackground = bgStart < 0 || double(b1 - b0) + 1.0 < expected;
       tab.firstFrame = b1;
       if (b1 <= b0) continue;  // no background at all: nothing can be detected
-      const Background bg = makeBackground(b0, b1, bins, params.audio.stdFloor,
-                                           [&](std::size_t r) { return S.frame(r); });
+      const ChannelBackground bg = makeBackground(b0, b1, bins, params.audio.stdFloor,
+                                                  [&](std::size_t r) { return S.frame(r); });
       tab.frames = s1 > b1 ? s1 - b1 : 0;
       tab.sorted.resize(tab.frames * static_cast<std::size_t>(bins));
       for (std::size_t f = 0; f < tab.frames; ++f) {
@@ -207,11 +202,14 @@ void EventDetector::prepare(const DetectionParams& params,
         Cache::TactileTable& tab = c.tactile[ti][a];
         tab.firstSample = b1;
         tab.shortBackground = bgStart < 0 || b1 - b0 < 2;
+        tab.background.begin = b0;
+        tab.background.end = std::max(b0, b1);
         if (b1 <= b0) continue;
         auto row = [&](std::size_t r) {
           return D.values.data() + r * static_cast<std::size_t>(D.totalCells) + offset;
         };
-        const Background bg = makeBackground(b0, b1, cells, params.tactile.stdFloor, row);
+        tab.background = makeBackground(b0, b1, cells, params.tactile.stdFloor, row);
+        const ChannelBackground& bg = tab.background;
         tab.samples = s1 > b1 ? s1 - b1 : 0;
         tab.dev.resize(tab.samples * static_cast<std::size_t>(cells));
         tab.sorted.resize(tab.dev.size());
@@ -271,6 +269,7 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
   const Cache& c = *cache_;
   const Spectrogram& S = c.spectrogram;
   DetectionResult out;
+  out.params = params;
   out.audioK = effectiveK(params.audio, S.bins);
   const int actuationArray = session_.arrayIndex(session_.actuationArray);
   std::vector<char> localizes(session_.arrays.size(), 0);
@@ -303,10 +302,12 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
 
     // Tactile: the localization stage, per array.
     td.touches.resize(session_.arrays.size());
+    td.tactileBackgrounds.resize(session_.arrays.size());
     for (std::size_t a = 0; a < session_.arrays.size(); ++a) {
       const TactileArrayLayout& layout = session_.arrays[a];
       const int cells = layout.cellCount();
       const auto& tab = c.tactile[ti][a];
+      td.tactileBackgrounds[a] = tab.background;
       ArrayTouch& touch = td.touches[a];
       touch.array = static_cast<int>(a);
       td.backgroundShort = td.backgroundShort || tab.shortBackground;

@@ -10,6 +10,8 @@
 // exactly when its k-th largest deviation is >= sigma, so re-detection is one lookup per sample.
 // Only a change of spectrogram or background parameters redoes that precomputation.
 #include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -46,6 +48,20 @@ struct DetectionParams {
 // k actually used for a detector with `channels` channels.
 int effectiveK(const ChannelDetectorParams& p, int channels);
 
+// A background model: each channel's mean and (population) standard deviation over a window of
+// rows (tactile samples), the standard deviation floored at stdFloor. The detector's own: what
+// it measured deviations against, so that a view showing z-scores shows the same numbers.
+struct ChannelBackground {
+  std::size_t begin = 0, end = 0;  // the window: rows [begin, end)
+  std::vector<float> mean, std;    // per channel; empty when the window holds no row
+  bool empty() const { return mean.empty(); }
+  // Channel c's reading v in standard deviations from its mean, signed.
+  float z(std::size_t c, float v) const { return (v - mean[c]) / std[c]; }
+};
+
+// What the detector compares with sigma: |z| (two-sided) or z (one-sided).
+inline float deviation(float z, bool twoSided) { return twoSided ? std::abs(z) : z; }
+
 struct ArrayTouch {
   int array = -1;  // index into Session::arrays
   bool touched = false;
@@ -65,7 +81,10 @@ struct TrialDetection {
   std::size_t firstFrame = 0;
   int k = 0;  // audio k used
   std::vector<ArrayTouch> touches;  // one per array of Session::arrays (untouched ones too)
-  bool backgroundShort = false;     // a background window was cut short
+  // One per array of Session::arrays: the tactile background the touches were detected against
+  // (the window before localize_start; empty where it holds no sample).
+  std::vector<ChannelBackground> tactileBackgrounds;
+  bool backgroundShort = false;  // a background window was cut short
 };
 
 struct CloudPoint {
@@ -85,6 +104,9 @@ struct DetectionResult {
   std::vector<TrialDetection> trials;
   EventClouds clouds;
   int audioK = 0;
+  // The parameters detect() was given (the defaults for a result read back from events.csv,
+  // which carries no backgrounds either).
+  DetectionParams params;
 };
 
 class EventDetector {

@@ -162,12 +162,21 @@ TrialTimeline buildTrialTimeline(const Session& session, const EventDetector& pr
   return tl;
 }
 
-TactileFrame tactileFrameAt(const Session& session, const DetectionParams& params,
+TactileFrame tactileFrameAt(const Session& session, const DetectionResult& detection,
                             std::size_t trial, double time) {
   checkTrial(session, trial, "tactileFrameAt");
-  const Trial& t = session.trials[trial];
+  if (detection.trials.size() != session.trials.size())
+    throw Error("tactileFrameAt: the detection result has " +
+                std::to_string(detection.trials.size()) + " trials, the session " +
+                std::to_string(session.trials.size()));
+  const TrialDetection& td = detection.trials[trial];
+  if (td.tactileBackgrounds.size() != session.arrays.size() ||
+      td.touches.size() != session.arrays.size())
+    throw Error("tactileFrameAt: the detection of trial " + std::to_string(trial) +
+                " has no tactile background for the session's " +
+                std::to_string(session.arrays.size()) + " arrays (not made by EventDetector?)");
   const TactileData& D = session.tactile;
-  const ChannelDetectorParams& P = params.tactile;
+  const ChannelDetectorParams& P = detection.params.tactile;
   TactileFrame out;
   out.trial = trial;
   out.time = time;
@@ -182,20 +191,18 @@ TactileFrame tactileFrameAt(const Session& session, const DetectionParams& param
     out.sample = i;
     out.sampleTime = D.times[i];
   }
-  // The same samples as EventDetector::prepare.
-  const std::size_t b0 = lowerTime(D.times, std::max(0.0, t.localizeStart - P.backgroundSeconds));
-  const std::size_t b1 = lowerTime(D.times, t.localizeStart);
-  const std::size_t s1 = lowerTime(D.times, t.localizeEnd);
-  out.backgroundBegin = b0;
-  out.backgroundEnd = std::max(b0, b1);
-  const bool hasBg = b1 > b0;
+  // The detector's window (the same for every array of the trial).
+  if (!td.tactileBackgrounds.empty()) {
+    out.backgroundBegin = td.tactileBackgrounds.front().begin;
+    out.backgroundEnd = td.tactileBackgrounds.front().end;
+  }
   const float sigma = static_cast<float>(P.sigma);
-  const int n = std::max(1, P.n);
   const float nan = std::numeric_limits<float>::quiet_NaN();
 
   out.arrays.resize(session.arrays.size());
   for (std::size_t a = 0; a < session.arrays.size(); ++a) {
     const TactileArrayLayout& layout = session.arrays[a];
+    const ChannelBackground& bg = td.tactileBackgrounds[a];
     TactileArrayFrame& f = out.arrays[a];
     const int cells = layout.cellCount();
     const auto ucells = static_cast<std::size_t>(cells);
@@ -205,60 +212,30 @@ TactileFrame tactileFrameAt(const Session& session, const DetectionParams& param
     f.rows = layout.rows;
     f.cols = layout.cols;
     f.k = effectiveK(P, cells);
-    auto row = [&](std::size_t r) {
-      return D.values.data() + r * static_cast<std::size_t>(D.totalCells) + offset;
-    };
+    const float* row =
+        out.hasSample
+            ? D.values.data() + out.sample * static_cast<std::size_t>(D.totalCells) + offset
+            : nullptr;
     f.raw.assign(ucells, nan);
-    if (out.hasSample) std::copy(row(out.sample), row(out.sample) + cells, f.raw.begin());
+    if (row) std::copy(row, row + cells, f.raw.begin());
 
-    // Background: population mean and std over [b0, b1), std floored (EventDetector's
-    // makeBackground, in double, stored as float).
-    std::vector<double> sum(ucells, 0.0), sq(ucells, 0.0);
-    for (std::size_t r = b0; r < b1; ++r) {
-      const float* v = row(r);
-      for (std::size_t c = 0; c < ucells; ++c) {
-        sum[c] += v[c];
-        sq[c] += double(v[c]) * v[c];
-      }
-    }
-    const double used = std::max<double>(1.0, b1 > b0 ? double(b1 - b0) : 0.0);
-    f.mean.resize(ucells);
-    f.stddev.resize(ucells);
-    for (std::size_t c = 0; c < ucells; ++c) {
-      const double m = sum[c] / used;
-      const double var = std::max(0.0, sq[c] / used - m * m);
-      f.mean[c] = static_cast<float>(m);
-      f.stddev[c] = static_cast<float>(std::max(std::sqrt(var), P.stdFloor));
-    }
-    auto deviation = [&](const float* v, std::size_t c) {
-      const float z = (v[c] - f.mean[c]) / f.stddev[c];
-      return P.twoSided ? std::abs(z) : z;
-    };
-
+    // The detector's background, as it measured the deviations.
+    const bool hasBg = !bg.empty() && bg.mean.size() == ucells && bg.std.size() == ucells;
+    f.mean = hasBg ? bg.mean : std::vector<float>(ucells, nan);
+    f.stddev = hasBg ? bg.std : std::vector<float>(ucells, nan);
     f.z.assign(ucells, nan);
     f.deviating.assign(ucells, 0);
-    if (hasBg && out.hasSample) {
-      const float* v = row(out.sample);
+    if (hasBg && row) {
       for (std::size_t c = 0; c < ucells; ++c) {
-        f.z[c] = (v[c] - f.mean[c]) / f.stddev[c];
-        f.deviating[c] = deviation(v, c) >= sigma ? 1 : 0;
+        f.z[c] = bg.z(c, row[c]);
+        f.deviating[c] = deviation(f.z[c], P.twoSided) >= sigma ? 1 : 0;
         f.deviatingCount += f.deviating[c];
       }
     }
 
-    // The touch: the first run of n localization samples with >= k deviating cells.
-    if (!hasBg) continue;
-    int run = 0;
-    for (std::size_t s = b1; s < s1; ++s) {
-      const float* v = row(s);
-      int count = 0;
-      for (std::size_t c = 0; c < ucells; ++c) count += deviation(v, c) >= sigma ? 1 : 0;
-      run = count >= f.k ? run + 1 : 0;
-      if (run >= n) {
-        f.touchTime = D.times[s + 1 - static_cast<std::size_t>(n)];
-        break;
-      }
-    }
+    // The detector's touch.
+    const ArrayTouch& touch = td.touches[a];
+    if (touch.touched) f.touchTime = touch.time;
     f.touched = !std::isnan(f.touchTime) && f.touchTime <= time;
   }
   return out;

@@ -103,21 +103,22 @@ TrialTimeline buildTrialTimeline(const Session& session, const EventDetector& pr
                                  std::size_t trial, bool wholeSession = false,
                                  const TimelineOptions& options = {});
 
-// One tactile array at one sample, against the trial's tactile background.
+// One tactile array at one sample, against the trial's tactile background: the detector's own
+// (TrialDetection::tactileBackgrounds), so the heatmap shows the numbers the detection used.
 struct TactileArrayFrame {
   int array = -1;  // index into Session::arrays
   std::string name;
   int rows = 0, cols = 0;
   std::vector<float> raw;     // rows*cols readings at the sample (cell r*cols + c)
-  std::vector<float> mean;    // background mean per cell
-  std::vector<float> stddev;  // background (population) std, floored at the params' stdFloor
+  std::vector<float> mean;    // background mean per cell; NaN when there is no background
+  std::vector<float> stddev;  // background (population) std, floored at stdFloor; NaN likewise
   std::vector<float> z;       // (raw - mean) / std; NaN when there is no background
   std::vector<std::uint8_t> deviating;  // |z| >= sigma (two-sided) or z >= sigma (one-sided)
   int deviatingCount = 0;
   int k = 0;  // cells that must deviate for a touch (effectiveK of the tactile params)
-  // The touch event of this array in this trial, by the detector's definition (first run of n
-  // samples of the localization stage with at least k deviating cells): its time (NaN when
-  // none), and whether it has happened by the frame's time.
+  // The detector's touch event of this array in this trial (first run of n samples of the
+  // localization stage with at least k deviating cells): its time (NaN when none), and whether
+  // it has happened by the frame's time.
   double touchTime = std::numeric_limits<double>::quiet_NaN();
   bool touched = false;
 
@@ -131,18 +132,24 @@ struct TactileFrame {
   std::size_t sample = 0;  // the sample nearest `time`
   double sampleTime = 0;
   // Tactile background: samples [backgroundBegin, backgroundEnd), those with times in
-  // [max(0, localizeStart - backgroundSeconds), localizeStart), as EventDetector takes them.
+  // [max(0, localizeStart - backgroundSeconds), localizeStart), as EventDetector took them.
   std::size_t backgroundBegin = 0, backgroundEnd = 0;
   bool hasBackground() const { return backgroundEnd > backgroundBegin; }
+  // The detection's tactile parameters (DetectionResult::params).
   double sigma = 0;
   bool twoSided = true;
   int n = 0;                              // consecutive samples that make a touch
   std::vector<TactileArrayFrame> arrays;  // one per Session::arrays, in order
 };
 
-// Throws actuate::Error when the trial is out of range. Cheap (a few thousand operations per
-// array), so that a view can call it for every cursor move.
-TactileFrame tactileFrameAt(const Session& session, const DetectionParams& params,
+// The tactile arrays of trial `trial` at `time` against `detection`'s backgrounds, parameters
+// and touches: one source of truth, so the heatmap never disagrees with the detection it is
+// shown beside (it recomputes nothing from the current parameters, which may be newer than the
+// detection while a re-detection runs or after one failed). `detection` must be
+// EventDetector::detect()'s on `session`. Throws actuate::Error when the trial is out of range
+// or the detection does not match the session (or carries no backgrounds). Cheap (a few
+// thousand operations per array), so that a view can call it for every cursor move.
+TactileFrame tactileFrameAt(const Session& session, const DetectionResult& detection,
                             std::size_t trial, double time);
 
 }  // namespace actuate

@@ -333,7 +333,8 @@ void MainWindow::showTactileAt(double seconds) {
   const Session* session = doc_->session();
   if (!session || !timelineTrial_ || *timelineTrial_ >= session->trials.size()) return;
   try {
-    heatmap_->setFrame(tactileFrameAt(*session, doc_->params().detection, *timelineTrial_, seconds));
+    if (const DetectionResult* d = doc_->detection())
+      heatmap_->setFrame(tactileFrameAt(*session, *d, *timelineTrial_, seconds));
   } catch (const Error& e) {
     statusBar()->showMessage(QString::fromStdString(e.what()), 5000);
   }

@@ -30,7 +30,7 @@ double touchedTime() {
 
 TactileFrame frameAt(double t) {
   const auto& d = simulatedDrill();
-  return tactileFrameAt(d.session, d.params, testing::kShownTrial, t);
+  return tactileFrameAt(d.session, d.result, testing::kShownTrial, t);
 }
 
 class HeatmapTest : public ::testing::Test {
@@ -189,7 +189,7 @@ TEST(Screenshots, DrillTrial) {
       buildTrialTimeline(d.session, *d.detector, d.params, d.result, testing::kShownTrial));
   TactileHeatmapView heatmap;
   QObject::connect(&timeline, &TimelineView::cursorMoved, &heatmap, [&](double t) {
-    heatmap.setFrame(tactileFrameAt(d.session, d.params, testing::kShownTrial, t));
+    heatmap.setFrame(tactileFrameAt(d.session, d.result, testing::kShownTrial, t));
   });
   timeline.show();
   ASSERT_TRUE(QTest::qWaitForWindowExposed(&timeline));

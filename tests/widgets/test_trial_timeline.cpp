@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <vector>
 
 #include "SimulatedDrill.h"
 #include "model/Error.h"
@@ -21,6 +23,16 @@ std::size_t lowerTime(const std::vector<double>& t, double x) {
 }
 
 bool sameTime(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+
+// The shared drill detected with other parameters, by a detector of its own (the shared one
+// stays prepared with the paper's): the spectrogram once per process, the tactile tables anew.
+EventDetector& spareDetector() {
+  static EventDetector* detector = new EventDetector(simulatedDrill().session);
+  return *detector;
+}
+DetectionResult detectedWith(const DetectionParams& params) {
+  return spareDetector().detect(params);
+}
 
 TEST(TrialTimeline, FixtureHasActuatedAndQuietTrials) {
   const auto& d = simulatedDrill();
@@ -216,9 +228,9 @@ TEST(TrialTimeline, ErrorsNameTheProblem) {
   const auto& d = simulatedDrill();
   const std::size_t n = d.session.trials.size();
   EXPECT_THROW(buildTrialTimeline(d.session, *d.detector, d.params, d.result, n), Error);
-  EXPECT_THROW(tactileFrameAt(d.session, d.params, n, 1.0), Error);
+  EXPECT_THROW(tactileFrameAt(d.session, d.result, n, 1.0), Error);
   try {
-    tactileFrameAt(d.session, d.params, 99, 1.0);
+    tactileFrameAt(d.session, d.result, 99, 1.0);
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("99"), std::string::npos) << e.what();
@@ -228,6 +240,11 @@ TEST(TrialTimeline, ErrorsNameTheProblem) {
   DetectionResult wrong = d.result;
   wrong.trials.pop_back();
   EXPECT_THROW(buildTrialTimeline(d.session, *d.detector, d.params, wrong, 0), Error);
+  EXPECT_THROW(tactileFrameAt(d.session, wrong, 0, 1.0), Error);
+  // A detection without backgrounds (as read back from events.csv) is refused, not read past.
+  DetectionResult bare = d.result;
+  for (auto& t : bare.trials) t.tactileBackgrounds.clear();
+  EXPECT_THROW(tactileFrameAt(d.session, bare, 0, 1.0), Error);
 }
 
 // Mean and std of a column over rows [b0, b1), two-pass in double: an independent computation.
@@ -248,9 +265,10 @@ TEST(TactileFrame, BackgroundIsTheMeanAndFlooredStdOverTheDetectorsWindow) {
   for (double floor : {1.0, 4.0}) {
     DetectionParams params = d.params;
     params.tactile.stdFloor = floor;
+    const DetectionResult detection = detectedWith(params);
     for (std::size_t ti = 0; ti < d.session.trials.size(); ++ti) {
       const Trial& t = d.session.trials[ti];
-      const TactileFrame f = tactileFrameAt(d.session, params, ti, t.localizeStart + 0.5);
+      const TactileFrame f = tactileFrameAt(d.session, detection, ti, t.localizeStart + 0.5);
       const std::size_t b0 = lowerTime(D.times, t.localizeStart - 1.0),
                         b1 = lowerTime(D.times, t.localizeStart);
       ASSERT_EQ(f.backgroundBegin, b0);
@@ -288,7 +306,7 @@ TEST(TactileFrame, RawValuesAreTheNearestSampleAndZScoresFollow) {
   const Trial& t = d.session.trials[testing::kShownTrial];
   for (double time :
        {t.localizeStart - 0.3337, t.localizeStart + 1.2041, t.actuateStart + 0.5, -5.0, 1e6}) {
-    const TactileFrame f = tactileFrameAt(d.session, d.params, testing::kShownTrial, time);
+    const TactileFrame f = tactileFrameAt(d.session, d.result, testing::kShownTrial, time);
     ASSERT_TRUE(f.hasSample);
     // Nearest: no other sample is closer.
     for (std::size_t s : {f.sample - 1, f.sample + 1})
@@ -313,7 +331,8 @@ TEST(TactileFrame, RawValuesAreTheNearestSampleAndZScoresFollow) {
   // One-sided: only readings above the background count.
   DetectionParams one = d.params;
   one.tactile.twoSided = false;
-  const TactileFrame f = tactileFrameAt(d.session, one, testing::kShownTrial, t.actuateStart + 0.5);
+  const TactileFrame f =
+      tactileFrameAt(d.session, detectedWith(one), testing::kShownTrial, t.actuateStart + 0.5);
   EXPECT_FALSE(f.twoSided);
   for (const auto& af : f.arrays)
     for (std::size_t c = 0; c < 24; ++c) EXPECT_EQ(af.deviating[c] != 0, af.z[c] >= 2.5f);
@@ -331,7 +350,7 @@ TEST(TactileFrame, PressedCellsDeviateAtTheTouchAndNotInTheBackground) {
     // 0.1 s after the pads reach the object (the pressure rises over 30-60 ms).
     const double touchedAt = *truth.touchTime + 0.1;
     ASSERT_LT(touchedAt, t.localizeEnd);
-    const TactileFrame at = tactileFrameAt(d.session, d.params, ti, touchedAt);
+    const TactileFrame at = tactileFrameAt(d.session, d.result, ti, touchedAt);
     for (const auto& name : truth.touched) {
       const int a = d.session.arrayIndex(name);
       ASSERT_GE(a, 0);
@@ -343,7 +362,7 @@ TEST(TactileFrame, PressedCellsDeviateAtTheTouchAndNotInTheBackground) {
     }
     // Every background sample: fewer than k cells of any array deviate, and no touch yet.
     for (std::size_t s = at.backgroundBegin; s < at.backgroundEnd; ++s) {
-      const TactileFrame bg = tactileFrameAt(d.session, d.params, ti, D.times[s]);
+      const TactileFrame bg = tactileFrameAt(d.session, d.result, ti, D.times[s]);
       ASSERT_EQ(bg.sample, s);
       for (const auto& af : bg.arrays) {
         EXPECT_LT(af.deviatingCount, af.k) << "trial " << ti << " " << af.name << " sample " << s;
@@ -357,8 +376,8 @@ TEST(TactileFrame, TouchTimesAreTheDetectors) {
   const auto& d = simulatedDrill();
   for (std::size_t ti = 0; ti < d.session.trials.size(); ++ti) {
     const Trial& t = d.session.trials[ti];
-    const TactileFrame before = tactileFrameAt(d.session, d.params, ti, t.localizeStart);
-    const TactileFrame after = tactileFrameAt(d.session, d.params, ti, t.actuateEnd);
+    const TactileFrame before = tactileFrameAt(d.session, d.result, ti, t.localizeStart);
+    const TactileFrame after = tactileFrameAt(d.session, d.result, ti, t.actuateEnd);
     for (std::size_t a = 0; a < before.arrays.size(); ++a) {
       const ArrayTouch& touch = d.result.trials[ti].touches[a];
       EXPECT_TRUE(sameTime(after.arrays[a].touchTime, touch.time))
@@ -369,6 +388,94 @@ TEST(TactileFrame, TouchTimesAreTheDetectors) {
   }
 }
 
+// The heatmap shows the detection it sits beside. The window used to pass the document's current
+// parameters and tactileFrameAt recomputed a background from them, so after an edit whose
+// re-detection was pending, failed or cancelled, its z-scores and deviating cells were not the
+// detector's. Here the detection's std floor, one-sidedness, window, sigma and n differ from the
+// paper's (the parameters the shared drill was detected with, which stand for the current ones):
+// at every localization sample the z-scores, thresholded at several levels, give exactly the
+// detector's own per-sample counts (its sorted tables, read through tactileCounts), and at each
+// touch the deviating cells and their z-scores are the touch's cells and weights (n = 1: the
+// weights are that sample's deviations).
+TEST(TactileFrame, ZScoresAndDeviatingCellsAreTheDetectors) {
+  const auto& d = simulatedDrill();
+  const TactileData& D = d.session.tactile;
+  DetectionParams made = d.params;
+  made.tactile.stdFloor = 4.0;  // most cells floored (the simulator's noise is 3 units)
+  made.tactile.twoSided = false;
+  made.tactile.backgroundSeconds = 0.6;
+  made.tactile.sigma = 2.0;
+  made.tactile.n = 1;
+  EventDetector& detector = spareDetector();
+  const DetectionResult detection = detector.detect(made);
+  const std::vector<double> thresholds = {-2.0, 0.0, 1.0, 2.0, 3.5, 6.0, 12.0};
+  std::size_t samples = 0, disagree = 0;
+  int touches = 0;
+  for (std::size_t ti = 0; ti < d.session.trials.size(); ++ti) {
+    const Trial& t = d.session.trials[ti];
+    const std::size_t first = lowerTime(D.times, t.localizeStart);
+    const std::size_t last = lowerTime(D.times, t.localizeEnd);
+    // counts[j][a]: the detector's deviating cells per localization sample at thresholds[j].
+    std::vector<std::vector<std::vector<std::uint16_t>>> counts(thresholds.size());
+    for (std::size_t j = 0; j < thresholds.size(); ++j)
+      for (std::size_t a = 0; a < d.session.arrays.size(); ++a) {
+        DetectionParams at = made;
+        at.tactile.sigma = thresholds[j];
+        counts[j].push_back(detector.tactileCounts(ti, a, at));
+        ASSERT_EQ(counts[j][a].size(), last - first);
+      }
+    for (std::size_t s = first; s < last; ++s) {
+      const TactileFrame f = tactileFrameAt(d.session, detection, ti, D.times[s]);
+      ASSERT_EQ(f.sample, s);
+      EXPECT_EQ(f.backgroundBegin, lowerTime(D.times, t.localizeStart - 0.6));
+      EXPECT_EQ(f.backgroundEnd, first);
+      EXPECT_FALSE(f.twoSided);
+      EXPECT_EQ(f.sigma, 2.0);
+      EXPECT_EQ(f.n, 1);
+      // What the old recompute from the paper's parameters showed at this sample.
+      const TactileFrame paper = tactileFrameAt(d.session, d.result, ti, D.times[s]);
+      ++samples;
+      for (std::size_t a = 0; a < f.arrays.size(); ++a) {
+        const TactileArrayFrame& af = f.arrays[a];
+        for (std::size_t j = 0; j < thresholds.size(); ++j) {
+          int above = 0;
+          for (float z : af.z) above += z >= static_cast<float>(thresholds[j]);
+          ASSERT_EQ(above, counts[j][a][s - first])
+              << "trial " << ti << " array " << a << " sample " << s << " threshold "
+              << thresholds[j];
+        }
+        ASSERT_EQ(af.deviatingCount, counts[3][a][s - first]);  // thresholds[3] is sigma
+        int deviating = 0;
+        for (std::size_t c = 0; c < af.z.size(); ++c) {
+          EXPECT_EQ(af.deviating[c] != 0, af.z[c] >= 2.0f);
+          deviating += af.deviating[c];
+        }
+        EXPECT_EQ(deviating, af.deviatingCount);
+        disagree += paper.arrays[a].deviatingCount != af.deviatingCount;
+      }
+    }
+    // At each touch: the touch's cells deviate, no other, with z equal to its weights.
+    for (std::size_t a = 0; a < d.session.arrays.size(); ++a) {
+      const ArrayTouch& touch = detection.trials[ti].touches[a];
+      if (!touch.touched) continue;
+      ++touches;
+      const TactileArrayFrame af = tactileFrameAt(d.session, detection, ti, touch.time).arrays[a];
+      EXPECT_TRUE(af.touched);
+      EXPECT_EQ(af.touchTime, touch.time);
+      std::vector<int> cells;
+      for (std::size_t c = 0; c < af.deviating.size(); ++c)
+        if (af.deviating[c]) cells.push_back(static_cast<int>(c));
+      EXPECT_EQ(cells, touch.cells) << "trial " << ti << " array " << a;
+      for (std::size_t i = 0; i < touch.cells.size() && i < touch.cellWeights.size(); ++i)
+        EXPECT_EQ(af.z[static_cast<std::size_t>(touch.cells[i])], touch.cellWeights[i]);
+    }
+  }
+  EXPECT_GT(samples, 500u);
+  EXPECT_GE(touches, 6);
+  // The case matters: a background from the current parameters disagrees at many samples.
+  EXPECT_GT(disagree, samples / 10) << disagree << " of " << samples * d.session.arrays.size();
+}
+
 TEST(TactileFrame, IsCheapEnoughToFollowTheCursor) {
   const auto& d = simulatedDrill();
   const Trial& t = d.session.trials[testing::kShownTrial];
@@ -376,7 +483,7 @@ TEST(TactileFrame, IsCheapEnoughToFollowTheCursor) {
   const auto t0 = std::chrono::steady_clock::now();
   double sink = 0;
   for (int i = 0; i < n; ++i)
-    sink += tactileFrameAt(d.session, d.params, testing::kShownTrial,
+    sink += tactileFrameAt(d.session, d.result, testing::kShownTrial,
                            t.localizeStart + (t.actuateEnd - t.localizeStart) * i / n)
                 .arrays[0]
                 .raw[0];
