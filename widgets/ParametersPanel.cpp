@@ -6,6 +6,9 @@
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
+#include <QKeyEvent>
+#include <QKeySequence>
+#include <QLabel>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSlider>
@@ -16,10 +19,14 @@
 namespace actuate {
 
 namespace {
-constexpr int kMergeBase = 1000;  // merge ids of parameter edits: kMergeBase + field index
-}
+// Merge ids of parameter edits: kMergeBase, kMergeBase + 1, ..., a new one for each continuous
+// edit of a field (see edited()).
+constexpr int kMergeBase = 1000;
+// The property that names the field of an editor or slider (for eventFilter()).
+constexpr const char* kFieldProperty = "actuateParameter";
+}  // namespace
 
-ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent) {
+ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent), nextMergeId_(kMergeBase) {
   auto* outer = new QVBoxLayout(this);
   outer->setContentsMargins(0, 0, 0, 0);
   auto* scroll = new QScrollArea(this);
@@ -44,6 +51,12 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent) {
     // Stored as two-sided; the box reads the other way round (see emit/show below).
     return p.detection.audio.twoSided;
   });
+  addDouble(audio, "Audio std floor dB", 0.01, 60, 0.1, 2,
+            [](PipelineParams& p) -> double& { return p.detection.audio.stdFloor; }, false,
+            "The audio background's standard-deviation floor, in dB (the spectrogram's unit): a "
+            "band whose standard deviation over the background is lower is measured against "
+            "this instead, so a near-constant band needs a change of sigma x floor dB to "
+            "deviate. Default 0.5 dB.");
   addInt(audio, "Bins", 8, 2048, [](PipelineParams& p) -> int& { return p.detection.spectrogram.bins; });
   addDouble(audio, "Window s", 0.002, 0.5, 0.001, 4, [](PipelineParams& p) -> double& { return p.detection.spectrogram.frameSeconds; });
   addDouble(audio, "Hop s", 0.001, 0.5, 0.001, 4, [](PipelineParams& p) -> double& { return p.detection.spectrogram.hopSeconds; });
@@ -54,6 +67,12 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent) {
   addInt(tactile, "Tactile n", 1, 100, [](PipelineParams& p) -> int& { return p.detection.tactile.n; });
   addDouble(tactile, "Tactile background s", 0.05, 10, 0.05, 2, [](PipelineParams& p) -> double& { return p.detection.tactile.backgroundSeconds; });
   addBool(tactile, "Tactile one-sided", [](PipelineParams& p) -> bool& { return p.detection.tactile.twoSided; });
+  addDouble(tactile, "Tactile std floor raw units", 0.01, 10000, 0.1, 2,
+            [](PipelineParams& p) -> double& { return p.detection.tactile.stdFloor; }, false,
+            "The tactile background's standard-deviation floor, in the arrays' raw reading "
+            "units: a cell whose standard deviation over the background is lower is measured "
+            "against this instead, so a near-constant cell needs a change of sigma x floor "
+            "units to deviate. Default 1.0.");
 
   QFormLayout* reg = group("Registration");
   addMethod(reg);
@@ -73,6 +92,9 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent) {
   {
     auto* seed = new QSpinBox(this);
     seed->setRange(0, 2147483647);
+    seed->setObjectName("Random seed");
+    watch(seed, "Random seed");
+    connect(seed, &QAbstractSpinBox::editingFinished, this, [this] { endEdit("Random seed"); });
     reg->addRow("Random seed", seed);
     bindings_.push_back({"Random seed", seed, [seed](const PipelineParams& p) {
                            seed->setValue(static_cast<int>(p.registration.seed));
@@ -90,8 +112,9 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent) {
   addInt(density, "Peak min evidence", 1, 100000, [](PipelineParams& p) -> int& { return p.density.peakMinEvidence; });
 
   auto* reset = new QPushButton("Reset to paper defaults", inner);
-  reset->setToolTip("sigma 2.5, k = channels/3, n = 5, backgrounds 0.5 s / 1.0 s, 256 bins, "
-                    "26.6 ms window every 13.3 ms, d = 6 cm, and the registration defaults");
+  reset->setToolTip("sigma 2.5, k = channels/3, n = 5, backgrounds 0.5 s / 1.0 s, std floors "
+                    "0.5 dB / 1.0 raw unit, 256 bins, 26.6 ms window every 13.3 ms, d = 6 cm, "
+                    "and the registration defaults");
   connect(reset, &QPushButton::clicked, this, [this] {
     params_ = PipelineParams{};
     setParams(params_);
@@ -106,13 +129,17 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent) {
 
 void ParametersPanel::addDouble(QFormLayout* form, const QString& label, double min, double max,
                                 double step, int decimals,
-                                std::function<double&(PipelineParams&)> field, bool slider) {
+                                std::function<double&(PipelineParams&)> field, bool slider,
+                                const QString& toolTip) {
   auto* box = new QDoubleSpinBox(this);
   box->setRange(min, max);
   box->setSingleStep(step);
   box->setDecimals(decimals);
   box->setKeyboardTracking(false);  // typing "2.7" re-detects once, not for "2." first
   box->setObjectName(label);
+  box->setToolTip(toolTip);
+  watch(box, label);
+  connect(box, &QAbstractSpinBox::editingFinished, this, [this, label] { endEdit(label); });
   QWidget* row = box;
   QSlider* s = nullptr;
   if (slider) {
@@ -122,6 +149,10 @@ void ParametersPanel::addDouble(QFormLayout* form, const QString& label, double 
     h->setContentsMargins(0, 0, 0, 0);
     s = new QSlider(Qt::Horizontal, row);
     s->setRange(static_cast<int>(std::lround(min / step)), static_cast<int>(std::lround(max / step)));
+    s->setToolTip(toolTip);
+    watch(s, label);
+    // A drag is one edit; releasing the slider ends it.
+    connect(s, &QSlider::sliderReleased, this, [this, label] { endEdit(label); });
     h->addWidget(s, 1);
     h->addWidget(box);
     connect(s, &QSlider::valueChanged, box, [box, step](int v) { box->setValue(v * step); });
@@ -131,6 +162,7 @@ void ParametersPanel::addDouble(QFormLayout* form, const QString& label, double 
     });
   }
   form->addRow(label, row);
+  if (QWidget* name = form->labelForField(row)) name->setToolTip(toolTip);
   bindings_.push_back({label, box, [box, s, field, step](const PipelineParams& p) {
                          double v = field(const_cast<PipelineParams&>(p));
                          box->setValue(v);
@@ -152,6 +184,8 @@ void ParametersPanel::addInt(QFormLayout* form, const QString& label, int min, i
   box->setRange(min, max);
   box->setKeyboardTracking(false);
   box->setObjectName(label);
+  watch(box, label);
+  connect(box, &QAbstractSpinBox::editingFinished, this, [this, label] { endEdit(label); });
   if (!special.isEmpty()) box->setSpecialValueText(special);  // shown at the minimum (-1: auto)
   form->addRow(label, box);
   bindings_.push_back({label, box, [box, field](const PipelineParams& p) {
@@ -176,6 +210,7 @@ void ParametersPanel::addBool(QFormLayout* form, const QString& label,
     if (updating_) return;
     twoSided(params_) = !oneSided;
     emitEdit(label);
+    endEdit(label);  // each toggle is an undo step of its own
   });
 }
 
@@ -192,6 +227,7 @@ void ParametersPanel::addMethod(QFormLayout* form) {
     if (updating_) return;
     params_.registration.method = i == 1 ? RegistrationParams::Method::Icp : RegistrationParams::Method::SacIaIcp;
     emitEdit("Method");
+    endEdit("Method");
   });
 }
 
@@ -212,10 +248,45 @@ QWidget* ParametersPanel::editor(const QString& label) const {
 }
 
 void ParametersPanel::emitEdit(const QString& what) {
-  int index = 0;
-  for (std::size_t i = 0; i < bindings_.size(); ++i)
-    if (bindings_[i].label == what) index = static_cast<int>(i);
-  emit edited(params_, what, kMergeBase + index);
+  auto it = mergeIds_.find(what);
+  if (it == mergeIds_.end()) it = mergeIds_.insert(what, nextMergeId_++);
+  emit edited(params_, what, it.value());
+}
+
+void ParametersPanel::endEdit(const QString& what) { mergeIds_.remove(what); }
+
+void ParametersPanel::watch(QWidget* w, const QString& label) {
+  w->setProperty(kFieldProperty, label);
+  w->installEventFilter(this);
+}
+
+bool ParametersPanel::eventFilter(QObject* watched, QEvent* event) {
+  const QString field = watched->property(kFieldProperty).toString();
+  switch (event->type()) {
+    case QEvent::ShortcutOverride: {
+      // A spin box hands Undo and Redo to its line edit, which takes them for its own text:
+      // ignored here, they reach the window's Edit actions (the document's undo stack).
+      auto* key = static_cast<QKeyEvent*>(event);
+      if (key->matches(QKeySequence::Undo) || key->matches(QKeySequence::Redo)) {
+        event->ignore();
+        return true;
+      }
+      break;
+    }
+    case QEvent::MouseButtonRelease:
+      // A spin box's arrow held, or a click or drag on a slider, ends with the release.
+      endEdit(field);
+      break;
+    case QEvent::KeyRelease: {
+      // An arrow or page key held steps with auto-repeated presses; its real release ends it.
+      auto* key = static_cast<QKeyEvent*>(event);
+      if (!key->isAutoRepeat()) endEdit(field);
+      break;
+    }
+    default:
+      break;
+  }
+  return QWidget::eventFilter(watched, event);
 }
 
 }  // namespace actuate

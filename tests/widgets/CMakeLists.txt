@@ -8,4 +8,7 @@ if(ACTUATE_BUILD_GUI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
   actuate_add_gtest(test_widget_views SOURCES test_timeline_view.cpp test_tactile_heatmap_view.cpp
     LIBS actuate_widgets actuate_sim Qt5::Test)
+  # The parameters dock's panel: its fields, undo merge ids and Undo/Redo keys in a spin box.
+  actuate_add_gtest(test_parameters_panel SOURCES test_parameters_panel.cpp
+    LIBS actuate_widgets Qt5::Test)
 endif()
