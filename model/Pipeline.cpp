@@ -64,6 +64,16 @@ const RegistrationResult& Pipeline::registerEvents(const RegistrationParams& par
   return *registration_;
 }
 
+const RegistrationResult& Pipeline::useTransform(const Eigen::Matrix4d& transform,
+                                                 const RegistrationParams& params) {
+  if (!detection_) throw Error("detect events before registering them");
+  pairFit_.reset();
+  registration_ =
+      registrationEngine_.score(combinedEventCloud(detection_->clouds), transform, params);
+  densityStale_ = true;
+  return *registration_;
+}
+
 Eigen::Matrix4d Pipeline::modelFromRobot() const {
   return registration_ ? registration_->transform : Eigen::Matrix4d::Identity();
 }

@@ -51,6 +51,11 @@ class Pipeline {
   const RegistrationResult& registerEvents(const RegistrationParams& params,
                                            const ManualSeed& seed = {},
                                            const Progress& progress = {});
+  // Takes `transform` (robot -> model) as the registration, exactly as it is (no SAC-IA, no ICP):
+  // a transform stored in a project or made by hand. Its figures are Registration::score's.
+  // Needs detect().
+  const RegistrationResult& useTransform(const Eigen::Matrix4d& transform,
+                                         const RegistrationParams& params);
   // Uses the registration's transform (identity before any registration). Needs detect().
   const DensityResult& density(const DensityParams& params);
 

@@ -13,6 +13,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -107,6 +108,22 @@ Features::Ptr computeFpfh(Cloud::Ptr cloud, double radius) {
 
 Eigen::Vector3d transformed(const Eigen::Matrix4d& t, const Eigen::Vector3d& p) {
   return t.topLeftCorner<3, 3>() * p + t.topRightCorner<3, 1>();
+}
+
+// The nearest rigid transform (the rotation by SVD, the last row exactly 0 0 0 1). ICP composes
+// its estimate in single precision, off orthonormal by ~1e-7; the result is made rigid here, so
+// that what the density and the event clouds use is the matrix transform.json and a project
+// store, digit for digit (their writer would project it otherwise, and a rerun from the stored
+// matrix would move points by ~1e-7 m).
+Eigen::Matrix4d rigid(const Eigen::Matrix4d& t) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(t.topLeftCorner<3, 3>(),
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  Eigen::Matrix4d out = Eigen::Matrix4d::Identity();
+  out.topLeftCorner<3, 3>() = svd.matrixU() * d * svd.matrixV().transpose();
+  out.topRightCorner<3, 1>() = t.topRightCorner<3, 1>();
+  return out;
 }
 
 // How far the model's z axis is tilted from the robot's by a robot -> model transform.
@@ -240,6 +257,10 @@ struct Registration::Internals {
                                           const std::function<void(double)>& report) const;
   // ICP from `start` through the stages of the schedule.
   Refined refine(Cloud::Ptr src, const Eigen::Matrix4d& start, const RegistrationParams& params) const;
+  // The report's figures of `t` into `result`: fitness, inlier RMSE and inlier fraction, from the
+  // distance of every transformed source point to its nearest target point.
+  void measure(const PointCloud& source, const Eigen::Matrix4d& t, double inlierDistance,
+               RegistrationResult& result) const;
 };
 
 Registration::Registration() : d_(std::make_unique<Internals>()) {}
@@ -538,7 +559,7 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
   }
   result.icpIterations = best.iterations;
   result.converged = best.converged;
-  result.transform = best.converged ? best.transform : result.initial;
+  result.transform = rigid(best.converged ? best.transform : result.initial);
   if (!best.converged) result.message += "; ICP did not converge (too few correspondences?)";
   report(0.95);
 
@@ -551,15 +572,23 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     result.transform = *seed;
   }
 
-  // Report: distances of every transformed source point to its nearest target point.
+  d_->measure(source, result.transform, params.inlierDistance, result);
+  result.sacError = d_->error(source.points, all, result.transform, threshold, unbounded);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report(1.0);
+  return result;
+}
+
+void Registration::Internals::measure(const PointCloud& source, const Eigen::Matrix4d& t,
+                                      double inlierDistance, RegistrationResult& result) const {
   double sum = 0, inlierSum = 0;
   int inliers = 0;
   std::vector<int> idx(1);
   std::vector<float> d2(1);
   for (const auto& p : source.points) {
-    if (d_->targetTree->nearestKSearch(toPoint(transformed(result.transform, p)), 1, idx, d2) < 1) continue;
+    if (targetTree->nearestKSearch(toPoint(transformed(t, p)), 1, idx, d2) < 1) continue;
     sum += d2[0];
-    if (std::sqrt(d2[0]) <= params.inlierDistance) {
+    if (std::sqrt(d2[0]) <= inlierDistance) {
       inlierSum += d2[0];
       ++inliers;
     }
@@ -567,9 +596,20 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
   result.fitness = sum / source.size();
   result.inlierFraction = double(inliers) / source.size();
   result.inlierRmse = inliers ? std::sqrt(inlierSum / inliers) : 0.0;
-  result.sacError = d_->error(source.points, all, result.transform, threshold, unbounded);
+}
+
+RegistrationResult Registration::score(const PointCloud& source, const Eigen::Matrix4d& transform,
+                                       const RegistrationParams& params) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!d_->targetFull) throw Error("registration has no target cloud");
+  checkCloud(source, "the source cloud");
+  if (!transform.allFinite()) throw Error("the transform to score is not finite");
+  RegistrationResult result;
+  result.transform = transform;
+  result.initial = transform;
+  d_->measure(source, transform, params.inlierDistance, result);
+  result.message = "the transform was scored as given (no SAC-IA, no ICP)";
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  report(1.0);
   return result;
 }
 

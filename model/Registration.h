@@ -104,6 +104,11 @@ class Registration {
   RegistrationResult align(const PointCloud& source, const RegistrationParams& params,
                            const Eigen::Matrix4d* seed = nullptr,
                            const std::function<bool(double)>& progress = {});
+  // The figures of `transform` (source -> target) as it is, without moving it: fitness, inlier
+  // RMSE and inlier fraction measured as align() measures them, for a transform made by hand or
+  // stored in a project. Needs setTarget(); no SAC-IA or ICP figures (they stay 0).
+  RegistrationResult score(const PointCloud& source, const Eigen::Matrix4d& transform,
+                           const RegistrationParams& params);
   // How often the target's features were computed (to check the cache).
   int targetFeatureComputations() const;
 

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "io/ModelIO.h"
 #include "model/Error.h"
@@ -266,4 +268,81 @@ TEST(Registration, UprightPriorKeepsHypothesesUpright) {
   EXPECT_GT(r.sacHypotheses, 0);
   EXPECT_LT(rotationErrorDeg(r.transform, move.inverse()), 2.0);
   EXPECT_LT(translationError(r.transform, move.inverse()), 0.005);
+}
+
+TEST(Registration, ScoreMeasuresAGivenTransformAsAlignDoes) {
+  // The box surface of SeedRecoversKnownTransform..., and C a known motion of a tenth of it: the
+  // true transform scores (about) nothing, a transform 12 mm off scores what brute force says.
+  PointCloud target;
+  Random rng(7);
+  for (int i = 0; i < 3000; ++i) {
+    const int face = i % 3;
+    Eigen::Vector3d p(rng.uniform(0, 0.1), rng.uniform(0, 0.06), rng.uniform(0, 0.04));
+    p[face] = face == 0 ? 0.1 * (i % 2) : face == 1 ? 0.06 * (i % 2) : 0.04 * (i % 2);
+    target.points.push_back(p);
+  }
+  const Eigen::Matrix4d truth = knownTransform().inverse();  // source -> target
+  PointCloud source;
+  for (std::size_t i = 0; i < target.size(); i += 10)
+    source.points.push_back(apply(knownTransform(), target.points[i]));
+  Registration reg;
+  reg.setTarget(target);
+  RegistrationParams p;
+
+  const RegistrationResult right = reg.score(source, truth, p);
+  EXPECT_EQ(right.transform, truth) << "scored, not moved";
+  EXPECT_EQ(right.initial, truth);
+  EXPECT_LT(right.fitness, 1e-12);  // float precision of the search
+  EXPECT_LT(right.inlierRmse, 1e-6);
+  EXPECT_EQ(right.inlierFraction, 1.0);
+  EXPECT_FALSE(right.converged);
+  EXPECT_EQ(right.sacIterations, 0);
+  EXPECT_EQ(right.sacHypotheses, 0);
+  EXPECT_EQ(right.candidates, 0);
+  EXPECT_EQ(right.sacError, 0.0);
+  EXPECT_EQ(right.icpIterations, 0);
+  EXPECT_NE(right.message.find("scored as given"), std::string::npos) << right.message;
+
+  // 12 mm along x and 2 degrees about z: the x faces leave the 1 cm inlier distance, the others
+  // slide along themselves and stay.
+  Eigen::Matrix4d off = Eigen::Matrix4d::Identity();
+  off.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(2 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  off(0, 3) = 0.012;
+  const Eigen::Matrix4d wrong = off * truth;
+  double sum = 0, inlierSum = 0;
+  int inliers = 0;
+  for (const auto& q : source.points) {
+    const Eigen::Vector3d moved = apply(wrong, q);
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& t : target.points) best = std::min(best, (moved - t).squaredNorm());
+    sum += best;
+    if (std::sqrt(best) <= p.inlierDistance) {
+      inlierSum += best;
+      ++inliers;
+    }
+  }
+  const double n = static_cast<double>(source.size());
+  const RegistrationResult scored = reg.score(source, wrong, p);
+  EXPECT_EQ(scored.transform, wrong);
+  EXPECT_GT(scored.fitness, 1e-6);
+  EXPECT_NEAR(scored.fitness, sum / n, 1e-6 * sum / n);  // PCL searches in single precision
+  EXPECT_NEAR(scored.inlierRmse, std::sqrt(inlierSum / inliers), 1e-6);
+  EXPECT_EQ(scored.inlierFraction, inliers / n);
+  EXPECT_GT(scored.inlierFraction, 0.2);
+  EXPECT_LT(scored.inlierFraction, 1.0);
+
+  // The figures of an alignment are the figures of its transform.
+  const Eigen::Matrix4d seed = off * truth;
+  const RegistrationResult aligned = reg.align(source, p, &seed);
+  const RegistrationResult again = reg.score(source, aligned.transform, p);
+  EXPECT_EQ(again.fitness, aligned.fitness);
+  EXPECT_EQ(again.inlierRmse, aligned.inlierRmse);
+  EXPECT_EQ(again.inlierFraction, aligned.inlierFraction);
+
+  Registration empty;
+  EXPECT_THROW(empty.score(source, truth, p), Error);  // no target
+  Eigen::Matrix4d nan = truth;
+  nan(0, 3) = std::nan("");
+  EXPECT_THROW(reg.score(source, nan, p), Error);
 }
