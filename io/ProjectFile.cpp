@@ -1,5 +1,7 @@
 #include "io/ProjectFile.h"
 
+#include <algorithm>
+
 #include "io/JsonDetail.h"
 #include "io/ResultWriter.h"
 #include "model/Error.h"
@@ -11,7 +13,7 @@ using detail::Json;
 
 namespace {
 
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;  // written; read: 1 to kVersion
 
 // Absolute and normalised, without the trailing separator "dir/." normalises to.
 fs::path absoluteNormal(const fs::path& p) {
@@ -70,15 +72,41 @@ std::vector<PointPair> pairsFromJson(const Json& value, const std::string& sourc
   return pairs;
 }
 
+StoredTransform storedTransformFromJson(const Json& value, const std::string& source) {
+  detail::checkKeys(value, {"matrix", "made_by"}, "transform.", source, "unknown key");
+  StoredTransform t;
+  const auto matrix = value.find("matrix");
+  if (matrix == value.end())
+    throw FileError(source, 0, "transform.matrix", "missing: the 4x4 transform, row-major");
+  t.matrix = detail::rigidTransformFromJson(*matrix, "transform.matrix", source);
+  if (!value.contains("made_by"))
+    throw FileError(source, 0, "transform.made_by", "missing: how the transform was made");
+  detail::take(value, "made_by", "transform.", source, t.madeBy);
+  const auto& origins = transformOrigins();
+  if (std::find(origins.begin(), origins.end(), t.madeBy) == origins.end()) {
+    std::string names;
+    for (const auto& o : origins) names += (names.empty() ? "" : ", ") + o;
+    throw FileError(source, 0, "transform.made_by", "is '" + t.madeBy + "', not one of " + names);
+  }
+  return t;
+}
+
 }  // namespace
+
+const std::vector<std::string>& transformOrigins() {
+  static const std::vector<std::string> origins = {
+      "registration", "refinement", "pairs", "pairs+icp", "seed+icp", "manual", "none"};
+  return origins;
+}
 
 Project readProject(const fs::path& file) {
   const std::string source = file.string();
   const Json doc = detail::readJsonFile(file, file.string());
-  detail::checkKeys(
-      doc,
-      {"format", "version", "session", "model", "model_sampling", "parameters", "seed", "output"},
-      "", source, "unknown key");
+  // The keys of every version; which belong to the file's version is checked below.
+  detail::checkKeys(doc,
+                    {"format", "version", "session", "model", "model_sampling", "parameters",
+                     "seed", "transform", "annotations", "output"},
+                    "", source, "unknown key");
   std::string format;
   detail::take(doc, "format", "", source, format);
   if (format != "actuate-project")
@@ -92,10 +120,19 @@ Project readProject(const fs::path& file) {
     throw FileError(source, 0, "version",
                     "is " + std::to_string(version) + ": newer than this actuate reads (" +
                         std::to_string(kVersion) + ")");
-  if (version < 1) throw FileError(source, 0, "version", "must be 1");
+  if (version < 1) throw FileError(source, 0, "version", "must be 1 or 2");
+  if (version == 1 && doc.contains("transform"))
+    throw FileError(source, 0, "transform", "not in a version 1 project (added in version 2)");
+  // Version 2 leaves room for annotations, which a later version of actuate adds.
+  if (doc.contains("annotations"))
+    throw FileError(source, 0, "annotations",
+                    version == 1 ? "not in a version 1 project"
+                                 : "added by a later version of actuate: this one cannot read "
+                                   "them (update actuate to open this project)");
 
   const fs::path folder = absoluteNormal(file).parent_path();
   Project p;
+  p.version = version;
   p.session = pathFromJson(doc, "session", folder, source, true);
   p.model = pathFromJson(doc, "model", folder, source, false);
   p.output = pathFromJson(doc, "output", folder, source, false);
@@ -115,6 +152,8 @@ Project readProject(const fs::path& file) {
     if (const auto pairs = it->find("pairs"); pairs != it->end())
       p.seed.pairs = pairsFromJson(*pairs, source);
   }
+  if (const auto it = doc.find("transform"); it != doc.end() && !it->is_null())
+    p.transform = storedTransformFromJson(*it, source);
   return p;
 }
 
@@ -137,6 +176,16 @@ void writeProject(const Project& project, const fs::path& file) {
     seed["pairs"].push_back({pair.source.x(), pair.source.y(), pair.source.z(), pair.target.x(),
                              pair.target.y(), pair.target.z()});
   doc["seed"] = seed;
+  if (project.transform) {
+    const auto& origins = transformOrigins();
+    if (std::find(origins.begin(), origins.end(), project.transform->madeBy) == origins.end())
+      throw FileError(file.string(), 0, "transform.made_by",
+                      "'" + project.transform->madeBy + "' is not a transform origin");
+    doc["transform"] = {{"matrix", detail::rigidTransformToJson(project.transform->matrix)},
+                        {"made_by", project.transform->madeBy}};
+  } else {
+    doc["transform"] = nullptr;
+  }
   doc["output"] = pathToJson(project.output, folder);
   writeTextFile(detail::prettyJson(doc), file);
 }

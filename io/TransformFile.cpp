@@ -28,16 +28,23 @@ std::string transformRecordToJson(const TransformRecord& record) {
   j["fitness"] = r.fitness;
   j["inlier_rmse"] = r.inlierRmse;
   j["inlier_fraction"] = r.inlierFraction;
-  j["sac_iterations"] = r.sacIterations;
-  j["sac_hypotheses"] = r.sacHypotheses;
-  j["sac_candidates"] = r.candidates;
-  j["sac_error"] = r.sacError;
-  j["icp_iterations"] = r.icpIterations;
-  j["converged"] = r.converged;
-  j["correction_refused"] = r.correctionRefused;
+  // Figures of what ran only: null for a step that did not (an ICP-only run from a seed has no
+  // SAC-IA; a stored transform neither SAC-IA nor ICP).
+  const bool sacRan = record.initialFrom == "sac-ia";
+  const bool icpRan = record.initialFrom != "project";
+  auto ifRan = [](bool ran, auto value) { return ran ? Json(value) : Json(nullptr); };
+  j["sac_iterations"] = ifRan(sacRan, r.sacIterations);
+  j["sac_hypotheses"] = ifRan(sacRan, r.sacHypotheses);
+  j["sac_candidates"] = ifRan(sacRan, r.candidates);
+  j["sac_error"] = ifRan(sacRan, r.sacError);
+  j["icp_starts"] = ifRan(icpRan, r.candidates);
+  j["icp_iterations"] = ifRan(icpRan, r.icpIterations);
+  j["converged"] = ifRan(icpRan, r.converged);
+  j["correction_refused"] = ifRan(icpRan, r.correctionRefused);
   j["seconds"] = r.seconds;
   // What ran, which differs from params.method when a seed skips SAC-IA.
-  j["method"] = record.initialFrom == "sac-ia" ? "sac-ia+icp" : "icp";
+  j["method"] = sacRan ? "sac-ia+icp" : icpRan ? "icp" : "stored";
+  if (!record.madeBy.empty()) j["made_by"] = record.madeBy;
   j["initial_from"] = record.initialFrom;
   j["initial"] = detail::rigidTransformToJson(r.initial);
   j["message"] = r.message;

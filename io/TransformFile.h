@@ -4,8 +4,11 @@
 // transform.json: {"matrix": [[r00, r01, r02, tx], [..], [..], [0, 0, 0, 1]], ...}, the rigid
 // transform (row-major) that maps source points (the event cloud, robot frame) into the target's
 // (model) frame, beside the registration's report: fitness, inlier_rmse, inlier_fraction,
-// sac_iterations, sac_hypotheses, sac_candidates, sac_error, icp_iterations, converged,
-// correction_refused, seconds, method, initial_from, initial, message, params (and inputs).
+// sac_iterations, sac_hypotheses, sac_candidates, sac_error, icp_starts, icp_iterations,
+// converged, correction_refused, seconds, method, made_by, initial_from, initial, message,
+// params (and inputs). Only what ran has figures: the sac_* keys are null unless SAC-IA ran
+// (method "sac-ia+icp"), and the ICP ones (icp_starts, icp_iterations, converged,
+// correction_refused) are null for a transform used as it is (method "stored").
 // Readers need only "matrix"; the other keys are for people and scripts.
 //
 // pairs CSV: header source_x,source_y,source_z,target_x,target_y,target_z, one row per point
@@ -23,8 +26,13 @@ namespace actuate {
 struct TransformRecord {
   RegistrationResult result;
   RegistrationParams params;
-  // Where ICP started: "sac-ia", "seed transform", "seed pairs" or "identity".
+  // Where ICP started: "sac-ia", "seed transform", "seed pairs" or "identity"; "project" for a
+  // project's stored transform used as it is (no SAC-IA, no ICP: method "stored").
   std::string initialFrom;
+  // How the transform was made, as a project's transform.made_by says (transformOrigins() of
+  // io/ProjectFile.h): "registration", "pairs", "pairs+icp", "seed+icp", or a stored one's.
+  // Empty: not written.
+  std::string madeBy;
   // Extra string entries for the "inputs" key (e.g. "source", "target" paths); may be empty.
   std::map<std::string, std::string> inputs;
 };

@@ -1,7 +1,10 @@
 // actuate-cli process SESSION [--model FILE] [--params FILE] [--seed-transform FILE |
-//                     --seed-pairs FILE] [--project FILE] [--save-project FILE] --out DIR
+//                     --seed-pairs FILE] [--project FILE [--register]] [--save-project FILE]
+//                     --out DIR
 // The whole method on one session through model/Pipeline: detection, registration onto the
 // model, density; every result as a file, and report.json with what it takes to reproduce them.
+// A project's stored transform (version 2) is used as it is unless a seed flag or --register
+// asks for a registration (docs/cli.md, "When a stored transform is used as it is").
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -45,6 +48,7 @@ struct ProcessOptions {
   std::optional<std::size_t> modelPoints;
   std::optional<std::uint64_t> modelSeed;
   bool quiet = false;
+  bool reregister = false;  // --register: from the project's seed, not its stored transform
   DetectionOptions detection;
   RegistrationOptions registration;
 #ifdef ACTUATE_HAVE_RENDER
@@ -116,6 +120,9 @@ void run(const ProcessOptions& opt) {
   // A seed on the command line replaces the project's (it is never combined with it).
   const std::optional<ManualSeed> flagSeed = opt.registration.seed();
   const ManualSeed seed = flagSeed ? *flagSeed : project.seed;
+  // The project's transform as it is, unless the command line asks for a registration.
+  const std::optional<StoredTransform> stored =
+      !flagSeed && !opt.reregister ? project.transform : std::nullopt;
   const ColorMap colors = ColorMap::byName(opt.colorMap);
   SamplingOptions sampling = project.modelSampling;
   if (opt.modelPoints) sampling.count = *opt.modelPoints;
@@ -167,9 +174,10 @@ void run(const ProcessOptions& opt) {
 
   ProgressReporter registerProgress("register", opt.quiet);
   const RegistrationResult& reg =
-      pipeline->registerEvents(params.registration, seed, std::ref(registerProgress));
+      stored ? pipeline->useTransform(stored->matrix, params.registration)
+             : pipeline->registerEvents(params.registration, seed, std::ref(registerProgress));
   clock.lap("register");
-  if (!reg.converged) std::cerr << "warning: registration: " << reg.message << "\n";
+  if (!stored && !reg.converged) std::cerr << "warning: registration: " << reg.message << "\n";
   const DensityResult& density = pipeline->density(params.density);
   clock.lap("density");
 
@@ -187,7 +195,8 @@ void run(const ProcessOptions& opt) {
   TransformRecord record;
   record.result = reg;
   record.params = params.registration;
-  record.initialFrom = initialFrom(seed, params.registration);
+  record.initialFrom = stored ? "project" : initialFrom(seed, params.registration);
+  record.madeBy = stored ? stored->madeBy : madeBy(seed, reg);
   record.inputs = {{"session", absoluteNormal(sessionDir).string()},
                    {"model", absoluteNormal(modelPath).string()}};
   writeTransformFile(record, outDir / "transform.json");
@@ -277,6 +286,7 @@ void run(const ProcessOptions& opt) {
     saved.modelSampling = sampling;
     saved.parameters = params;
     saved.seed = seed;
+    saved.transform = StoredTransform{T, record.madeBy};
     saved.output = absoluteNormal(outDir);
     const fs::path projectFolder = absoluteNormal(opt.saveProject).parent_path();
     fs::create_directories(projectFolder, ec);
@@ -293,7 +303,7 @@ void run(const ProcessOptions& opt) {
   for (std::size_t a = 0; a < touches.size(); ++a)
     std::cout << " " << session.arrays[a].name << " " << touches[a];
   std::cout << "\nT            " << detection.clouds.tactile.size() << " points\n";
-  printRegistration(reg, record.initialFrom, std::cout);
+  printRegistration(record, std::cout);
   std::snprintf(line, sizeof line,
                 "density      %zu of %zu model points with evidence, max F %.3f\n",
                 density.withEvidence, modelCloud.size(), maxF);
@@ -338,6 +348,8 @@ void addProcessCommand(CLI::App& app) {
   cmd->add_option("--out", opt->out, "Output folder (or the project's \"output\")");
   cmd->add_option("--color-map", opt->colorMap, "Colours of F in the density cloud")
       ->capture_default_str();
+  cmd->add_flag("--register", opt->reregister,
+                "Register from the project's seed even when it stores a transform");
   cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
   opt->detection.add(*cmd);
   opt->registration.add(*cmd, true);

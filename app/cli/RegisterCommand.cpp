@@ -79,6 +79,7 @@ void addRegisterCommand(CLI::App& app) {
       start = *seed.transform;
     record.result = registration.align(source.cloud, params, seed.empty() ? nullptr : &start,
                                        std::ref(progress));
+    record.madeBy = madeBy(seed, record.result);
     record.inputs = {{"source", fs::absolute(opt->source).lexically_normal().string()},
                      {"source_sha256", sha256File(opt->source)},
                      {"target", fs::absolute(opt->target).lexically_normal().string()},
@@ -95,7 +96,7 @@ void addRegisterCommand(CLI::App& app) {
                         "cannot create the folder: " + ec.message());
     }
     writeTransformFile(record, out);
-    printRegistration(record.result, record.initialFrom, std::cout);
+    printRegistration(record, std::cout);
     std::cout << "written      " << out.string() << "\n";
   });
 }

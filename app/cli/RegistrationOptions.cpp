@@ -206,19 +206,41 @@ std::string initialFrom(const ManualSeed& seed, const RegistrationParams& params
   return params.method == RegistrationParams::Method::SacIaIcp ? "sac-ia" : "identity";
 }
 
-void printRegistration(const RegistrationResult& r, const std::string& from, std::ostream& out) {
-  const std::string method = from == "sac-ia" ? "sac-ia+icp" : "icp from the " + from;
+std::string madeBy(const ManualSeed& seed, const RegistrationResult& result) {
+  if (!seed.pairs.empty()) return result.correctionRefused ? "pairs" : "pairs+icp";
+  if (seed.transform) return "seed+icp";
+  return "registration";
+}
+
+void printRegistration(const TransformRecord& record, std::ostream& out) {
+  const RegistrationResult& r = record.result;
+  const std::string& from = record.initialFrom;
+  const bool stored = from == "project";
+  const std::string method = from == "sac-ia" ? "sac-ia+icp"
+                             : stored ? "the project's transform (made by " + record.madeBy + ")"
+                                      : "icp from the " + from;
   out << "registration " << method << ": " << r.message << "\n";
   char line[256];
+  if (stored) {
+    std::snprintf(line, sizeof line, "  fitness %.3g m^2, inlier RMSE %.2f mm, inliers %.1f%%\n",
+                  r.fitness, r.inlierRmse * 1000, r.inlierFraction * 100);
+    out << line;
+    return;
+  }
   std::snprintf(line, sizeof line,
                 "  fitness %.3g m^2, inlier RMSE %.2f mm, inliers %.1f%%, converged %s\n",
                 r.fitness, r.inlierRmse * 1000, r.inlierFraction * 100, r.converged ? "yes" : "no");
   out << line;
-  std::snprintf(line, sizeof line,
-                "  %d SAC-IA iterations (%d hypotheses scored, %d refined), %d ICP iterations, "
-                "%.2f s%s\n",
-                r.sacIterations, r.sacHypotheses, r.candidates, r.icpIterations, r.seconds,
-                r.correctionRefused ? "; correction refused" : "");
+  if (from == "sac-ia")
+    std::snprintf(line, sizeof line,
+                  "  %d SAC-IA iterations (%d hypotheses scored, %d refined), %d ICP iterations, "
+                  "%.2f s%s\n",
+                  r.sacIterations, r.sacHypotheses, r.candidates, r.icpIterations, r.seconds,
+                  r.correctionRefused ? "; correction refused" : "");
+  else
+    std::snprintf(line, sizeof line, "  ICP from %d starts, %d ICP iterations, %.2f s%s\n",
+                  r.candidates, r.icpIterations, r.seconds,
+                  r.correctionRefused ? "; correction refused" : "");
   out << line;
 }
 

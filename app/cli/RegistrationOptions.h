@@ -52,9 +52,13 @@ class RegistrationOptions {
 // Where ICP starts for this seed and method: "seed pairs", "seed transform", "sac-ia" or
 // "identity" (TransformRecord::initialFrom).
 std::string initialFrom(const ManualSeed& seed, const RegistrationParams& params);
+// How a registration from this seed made its transform, in a project's transform.made_by
+// terms: "pairs+icp" ("pairs" when the correction limits kept the pair fit), "seed+icp", or
+// "registration" (no seed).
+std::string madeBy(const ManualSeed& seed, const RegistrationResult& result);
 
-// The registration's report for the terminal, a few aligned lines.
-void printRegistration(const RegistrationResult& result, const std::string& initialFrom,
-                       std::ostream& out);
+struct TransformRecord;
+// The registration's report for the terminal, a few aligned lines: what ran, and its figures.
+void printRegistration(const TransformRecord& record, std::ostream& out);
 
 }  // namespace actuate

@@ -36,7 +36,7 @@ TEST(Register, BunnyViewsGiveAValidTransform) {
       runCli("register " + quoted(bunny / "bun0.pcd") + " " + quoted(bunny / "bun4.pcd") +
              " --quiet --seed-transform " + quoted(out) + " --out " + quoted(again));
   ASSERT_EQ(seeded.exitCode, 0) << seeded.err;
-  EXPECT_EQ(readJson(again).at("sac_iterations"), 0);
+  EXPECT_TRUE(readJson(again).at("sac_iterations").is_null()) << "ICP only: no SAC-IA figures";
 }
 
 }  // namespace actuate::test
