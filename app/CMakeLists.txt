@@ -23,8 +23,10 @@ if(ACTUATE_BUILD_GUI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent)
   # The window, the document and its commands as a library, so that widget tests drive the
   # real window; the executable adds only main().
-  add_library(actuate_gui STATIC gui/MainWindow.cpp gui/Document.cpp gui/Commands.cpp)
-  target_link_libraries(actuate_gui PUBLIC actuate_widgets actuate_app_common Qt5::Concurrent
+  add_library(actuate_gui STATIC gui/MainWindow.cpp gui/Document.cpp gui/Commands.cpp
+    gui/Application.cpp gui/Feedback.cpp gui/SessionLoader.cpp gui/FileActions.cpp
+    gui/ExportActions.cpp gui/TrialPanel.cpp gui/RegistrationPanel.cpp gui/TrialInspector.cpp)
+  target_link_libraries(actuate_gui PUBLIC actuate_widgets actuate_app_common actuate_resources Qt5::Concurrent
     PRIVATE actuate_warnings)
   set_target_properties(actuate_gui PROPERTIES AUTOMOC ON)
   add_executable(actuate gui/gui_main.cpp)

@@ -18,12 +18,12 @@ bool ChangeParameters::mergeWith(const QUndoCommand* other) {
   return true;
 }
 
-SetTransform::SetTransform(Document* doc, const Eigen::Matrix4d& before,
-                           const Eigen::Matrix4d& after, const QString& what)
-    : QUndoCommand(what), doc_(doc), before_(before), after_(after) {}
+SetTransform::SetTransform(Document* doc, TransformState before, TransformState after,
+                           const QString& what)
+    : QUndoCommand(what), doc_(doc), before_(std::move(before)), after_(std::move(after)) {}
 
-void SetTransform::undo() { doc_->applyTransform(before_); }
-void SetTransform::redo() { doc_->applyTransform(after_); }
+void SetTransform::undo() { doc_->applyTransform(before_.matrix, before_.origin); }
+void SetTransform::redo() { doc_->applyTransform(after_.matrix, after_.origin); }
 
 ChangePointPairs::ChangePointPairs(Document* doc, std::vector<PointPair> before,
                                    std::vector<PointPair> after, const QString& what)
@@ -31,5 +31,12 @@ ChangePointPairs::ChangePointPairs(Document* doc, std::vector<PointPair> before,
 
 void ChangePointPairs::undo() { doc_->applyPairs(before_); }
 void ChangePointPairs::redo() { doc_->applyPairs(after_); }
+
+ChangeModel::ChangeModel(Document* doc, std::shared_ptr<const DocumentModel> before,
+                         std::shared_ptr<const DocumentModel> after, const QString& what)
+    : QUndoCommand(what), doc_(doc), before_(std::move(before)), after_(std::move(after)) {}
+
+void ChangeModel::undo() { doc_->applyModel(before_); }
+void ChangeModel::redo() { doc_->applyModel(after_); }
 
 }  // namespace actuate

@@ -4,6 +4,8 @@
 // command through their merge id, so one Undo takes the whole drag back.
 #include <QUndoCommand>
 #include <Eigen/Core>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "model/Pipeline.h"
@@ -11,6 +13,7 @@
 namespace actuate {
 
 class Document;
+struct DocumentModel;
 
 class ChangeParameters : public QUndoCommand {
  public:
@@ -28,16 +31,21 @@ class ChangeParameters : public QUndoCommand {
   int mergeId_;
 };
 
+// A transform and how it was made (StoredTransform::madeBy), both restored by undo.
+struct TransformState {
+  Eigen::Matrix4d matrix;
+  std::string origin;
+};
+
 class SetTransform : public QUndoCommand {
  public:
-  SetTransform(Document* doc, const Eigen::Matrix4d& before, const Eigen::Matrix4d& after,
-               const QString& what);
+  SetTransform(Document* doc, TransformState before, TransformState after, const QString& what);
   void undo() override;
   void redo() override;
 
  private:
   Document* doc_;
-  Eigen::Matrix4d before_, after_;
+  TransformState before_, after_;
 };
 
 class ChangePointPairs : public QUndoCommand {
@@ -50,6 +58,19 @@ class ChangePointPairs : public QUndoCommand {
  private:
   Document* doc_;
   std::vector<PointPair> before_, after_;
+};
+
+// Another model for the open session (the models are shared, not copied).
+class ChangeModel : public QUndoCommand {
+ public:
+  ChangeModel(Document* doc, std::shared_ptr<const DocumentModel> before,
+              std::shared_ptr<const DocumentModel> after, const QString& what);
+  void undo() override;
+  void redo() override;
+
+ private:
+  Document* doc_;
+  std::shared_ptr<const DocumentModel> before_, after_;
 };
 
 }  // namespace actuate

@@ -1,10 +1,11 @@
 #include "app/gui/Document.h"
 
+#include <QCoreApplication>
 #include <QFutureWatcher>
 #include <QMetaObject>
-#include <QPointer>
 #include <QThreadPool>
 #include <QtConcurrent/QtConcurrent>
+#include <filesystem>
 
 #include "app/gui/Commands.h"
 #include "io/ProjectFile.h"
@@ -12,15 +13,37 @@
 
 namespace actuate {
 
-struct Document::Engine {
+struct Document::DetectorEngine {
   std::shared_ptr<const Session> session;
-  std::shared_ptr<const PointCloud> model;
   EventDetector detector;
+  explicit DetectorEngine(std::shared_ptr<const Session> s) : session(std::move(s)), detector(*session) {}
+};
+
+struct Document::RegistrationEngine {
+  std::shared_ptr<const DocumentModel> model;
   Registration registration;
   bool targetSet = false;
-  Engine(std::shared_ptr<const Session> s, std::shared_ptr<const PointCloud> m)
-      : session(std::move(s)), model(std::move(m)), detector(*session) {}
+  explicit RegistrationEngine(std::shared_ptr<const DocumentModel> m) : model(std::move(m)) {}
+  Registration& ready() {
+    if (!targetSet) {
+      registration.setTarget(model->cloud);  // throws for fewer than 3 points
+      targetSet = true;
+    }
+    return registration;
+  }
 };
+
+bool sameDetection(const DetectionParams& a, const DetectionParams& b) {
+  auto same = [](const ChannelDetectorParams& x, const ChannelDetectorParams& y) {
+    return x.sigma == y.sigma && x.k == y.k && x.n == y.n && x.sameBackground(y);
+  };
+  return same(a.audio, b.audio) && same(a.tactile, b.tactile) && a.densePerCell == b.densePerCell &&
+         a.spectrogram.bins == b.spectrogram.bins &&
+         a.spectrogram.frameSeconds == b.spectrogram.frameSeconds &&
+         a.spectrogram.hopSeconds == b.spectrogram.hopSeconds &&
+         a.spectrogram.window == b.spectrogram.window &&
+         a.spectrogram.backend == b.spectrogram.backend;
+}
 
 namespace {
 
@@ -31,35 +54,46 @@ struct Outcome {
 };
 
 // A progress callback for the worker: forwards fractions to the GUI thread as progress(stage)
-// and tells the job to stop once `cancel` is set.
+// and tells the job to stop once `cancel` is set. The document outlives its jobs (its
+// destructor waits for them), so posting to it from the worker is safe; nothing on the worker
+// reads a QPointer.
 std::function<bool(double)> progressReporter(Document* doc, const QString& stage,
                                              std::shared_ptr<std::atomic<bool>> cancel) {
-  QPointer<Document> self(doc);
-  return [self, stage, cancel](double f) {
-    if (self)
-      QMetaObject::invokeMethod(self, [self, stage, f] { if (self) emit self->progress(stage, f); },
-                                Qt::QueuedConnection);
+  return [doc, stage, cancel](double f) {
+    QMetaObject::invokeMethod(doc, [doc, stage, f] { emit doc->progress(stage, f); },
+                              Qt::QueuedConnection);
     return !cancel->load();
   };
 }
 
+QString registrationSummary(const RegistrationResult& r, const QString& what) {
+  return QString("%1 done in %2 s: inlier RMSE %3 mm, %4 % of the events within the inlier "
+                 "distance")
+      .arg(what)
+      .arg(r.seconds, 0, 'f', 2)
+      .arg(r.inlierRmse * 1000, 0, 'f', 2)
+      .arg(r.inlierFraction * 100, 0, 'f', 1);
+}
+
 }  // namespace
 
-template <typename T, typename Work, typename Apply>
-void Document::runJob(Job job, Work work, Apply apply) {
+template <typename T, typename Work, typename Apply, typename OnError>
+void Document::runJob(Job job, Work work, Apply apply, OnError onError) {
   running_ = job;
   const int generation = generation_;
-  static const char* const stages[] = {"", "detect", "register", "density", "timeline"};
+  static const char* const stages[] = {"", "detect", "register", "score", "density", "timeline"};
   const QString stage = stages[static_cast<int>(job)];
   auto* watcher = new QFutureWatcher<Outcome<T>>(this);
   connect(watcher, &QFutureWatcher<Outcome<T>>::finished, this, [=] {
     Outcome<T> r = watcher->result();
     watcher->deleteLater();
     if (generation == generation_) {  // a result for a session since replaced is dropped
-      if (r.value)
+      if (r.value) {
         apply(std::move(*r.value));
-      else
+      } else {
+        onError(r.error);
         emit failed(stage, r.error);
+      }
     }
     finished();
   });
@@ -69,52 +103,115 @@ void Document::runJob(Job job, Work work, Apply apply) {
       out.value = work();
     } catch (const std::exception& e) {
       out.error = QString::fromStdString(e.what());
+    } catch (...) {
+      out.error = "an unknown error";
     }
     return out;
   }));
 }
 
-Document::Document(QObject* parent) : QObject(parent), pool_(new QThreadPool(this)) {
-  pool_->setMaxThreadCount(1);  // one job at a time: the engine's caches are not thread-safe
+Document::Document(QObject* parent)
+    : QObject(parent), model_(std::make_shared<const DocumentModel>()), pool_(new QThreadPool(this)) {
+  pool_->setMaxThreadCount(1);  // one job at a time: the engines' caches are not thread-safe
 }
 
-Document::~Document() {
-  if (cancel_) cancel_->store(true);
+Document::~Document() { shutdown(); }
+
+void Document::shutdown() {
+  for (const auto& c : {detectCancel_, registerCancel_})
+    if (c) c->store(true);
+  detectPending_ = densityPending_ = registerPending_ = scorePending_ = false;
+  timelinePending_.reset();
   pool_->waitForDone();
 }
 
 void Document::setSession(std::shared_ptr<const Session> session, PointCloud model,
                           std::optional<Mesh> mesh, const QString& folder, const QString& modelFile,
                           bool registerWhenDetected) {
-  if (cancel_) cancel_->store(true);
+  for (const auto& c : {detectCancel_, registerCancel_})
+    if (c) c->store(true);
   ++generation_;
   session_ = std::move(session);
-  model_ = std::move(model);
-  mesh_ = std::move(mesh);
+  model_ = std::make_shared<const DocumentModel>(DocumentModel{std::move(model), std::move(mesh), modelFile});
+  ++modelSerial_;
   folder_ = folder;
-  modelFile_ = modelFile;
   pairs_.clear();
   transform_ = Eigen::Matrix4d::Identity();
+  transformOrigin_ = "none";
   detection_.reset();
+  detectionParams_.reset();
+  detectionProblem_.clear();
   registration_.reset();
+  score_.reset();
   density_.reset();
   undo_.clear();
-  engine_ = std::make_shared<Engine>(session_, std::make_shared<const PointCloud>(model_));
+  detector_ = std::make_shared<DetectorEngine>(session_);
+  registrar_ = std::make_shared<RegistrationEngine>(model_);
   detectPending_ = true;
-  densityPending_ = registerPending_ = false;
-  registerAfterDetect_ = registerWhenDetected && model_.size() >= 3;
+  densityPending_ = registerPending_ = scorePending_ = false;
+  timelinePending_.reset();
+  registerStart_ = Start::Scratch;
+  registerAfterDetect_ = registerWhenDetected && hasModel();
   emit sessionChanged();
+  emit modelChanged();
   emit transformChanged();
   emit pairsChanged();
+  emit staleChanged();
   schedule();
+}
+
+void Document::applyProject(const Project& project, bool unsaved) {
+  sampling_ = project.modelSampling;
+  applyParams(project.parameters);
+  applyPairs(project.seed.pairs);
+  registerAfterDetect_ = false;
+  if (project.transform) {
+    // The result as it was saved: no registration replaces it.
+    applyTransform(project.transform->matrix, project.transform->madeBy);
+  } else if (!project.seed.pairs.empty() || project.seed.transform) {
+    const bool pairs = !project.seed.pairs.empty();
+    registerSeed_ = pairs ? fitRigidFromPairs(project.seed.pairs).transform : *project.seed.transform;
+    registerStart_ = Start::Seed;
+    registerOrigin_ = pairs ? "pairs+icp" : "seed+icp";
+    applyTransform(registerSeed_, pairs ? "pairs" : "manual");
+    registerAfterDetect_ = hasModel();
+  } else {
+    registerStart_ = Start::Scratch;
+    registerAfterDetect_ = hasModel();
+  }
+  if (registerAfterDetect_ && detection_) {
+    registerAfterDetect_ = false;
+    registerPending_ = automaticRegistration_ = true;
+  }
+  if (unsaved)
+    setParams(params_, "Recovered unsaved changes");  // one undoable step holds what was kept
+  else
+    markSaved();
+  schedule();
+}
+
+bool Document::detectionStale() const {
+  return detection_ && detectionParams_ && !sameDetection(*detectionParams_, params_.detection);
+}
+
+bool Document::registrationStale() const {
+  return registration_ &&
+         (registeredDetection_ != detectionSerial_ || registeredModel_.lock().get() != model_.get());
 }
 
 void Document::setParams(const PipelineParams& params, const QString& what, int mergeId) {
   undo_.push(new ChangeParameters(this, params_, params, what, mergeId));
 }
 
-void Document::setTransform(const Eigen::Matrix4d& transform, const QString& what) {
-  undo_.push(new SetTransform(this, transform_, transform, what));
+void Document::setTransform(const Eigen::Matrix4d& transform, const QString& what,
+                            const std::string& origin) {
+  undo_.push(new SetTransform(this, {transform_, transformOrigin_}, {transform, origin}, what));
+}
+
+void Document::setModel(PointCloud cloud, std::optional<Mesh> mesh, const QString& file) {
+  auto after = std::make_shared<const DocumentModel>(DocumentModel{std::move(cloud), std::move(mesh), file});
+  const QString name = QString::fromStdString(std::filesystem::path(file.toStdString()).filename().string());
+  undo_.push(new ChangeModel(this, model_, std::move(after), "Open model " + name));
 }
 
 void Document::addPair(const PointPair& pair) {
@@ -132,41 +229,48 @@ void Document::removePair(std::size_t index) {
 
 PairFit Document::fitFromPairs() {
   const PairFit fit = fitRigidFromPairs(pairs_);  // throws Error for degenerate pairs
-  setTransform(fit.transform, "Fit from pairs");
+  setTransform(fit.transform, "Fit from pairs", "pairs");
   return fit;
+}
+
+void Document::inputsOfScoreChanged() {
+  score_.reset();
+  scorePending_ = hasSession() && hasModel() && detection_.has_value();
+  densityPending_ = scorePending_;
 }
 
 void Document::applyParams(const PipelineParams& params) {
   const PipelineParams old = params_;
   params_ = params;
   // Detection parameters re-detect (the density follows); density ones recompute it alone.
-  auto sameDetection = [](const DetectionParams& a, const DetectionParams& b) {
-    auto same = [](const ChannelDetectorParams& x, const ChannelDetectorParams& y) {
-      return x.sigma == y.sigma && x.k == y.k && x.n == y.n && x.sameBackground(y);
-    };
-    return same(a.audio, b.audio) && same(a.tactile, b.tactile) &&
-           a.densePerCell == b.densePerCell && a.spectrogram.bins == b.spectrogram.bins &&
-           a.spectrogram.frameSeconds == b.spectrogram.frameSeconds &&
-           a.spectrogram.hopSeconds == b.spectrogram.hopSeconds &&
-           a.spectrogram.window == b.spectrogram.window && a.spectrogram.backend == b.spectrogram.backend;
-  };
   const bool densityChanged = old.density.radius != params.density.radius ||
                               old.density.minEvidence != params.density.minEvidence ||
                               old.density.peakMinEvidence != params.density.peakMinEvidence;
+  const bool registrationChanged =
+      old.registration.inlierDistance != params.registration.inlierDistance;
   if (hasSession()) {
-    if (!sameDetection(old.detection, params.detection))
+    if (!sameDetection(old.detection, params.detection)) {
       detectPending_ = true;
-    else if (densityChanged)
-      densityPending_ = true;
+      detectionProblem_.clear();
+    } else {
+      if (densityChanged) densityPending_ = hasModel() && detection_.has_value();
+      if (registrationChanged) {  // the score's inlier figures depend on it
+        score_.reset();
+        scorePending_ = hasModel() && detection_.has_value();
+      }
+    }
   }
   emit paramsChanged();
+  emit staleChanged();
   schedule();
 }
 
-void Document::applyTransform(const Eigen::Matrix4d& transform) {
+void Document::applyTransform(const Eigen::Matrix4d& transform, const std::string& origin) {
   transform_ = transform;
+  transformOrigin_ = origin;
+  inputsOfScoreChanged();
   emit transformChanged();
-  if (detection_) densityPending_ = true;
+  emit scoreChanged();
   schedule();
 }
 
@@ -175,37 +279,69 @@ void Document::applyPairs(std::vector<PointPair> pairs) {
   emit pairsChanged();
 }
 
+void Document::applyModel(std::shared_ptr<const DocumentModel> model) {
+  if (registerCancel_) registerCancel_->store(true);  // it registers onto the old model
+  registerPending_ = false;
+  model_ = std::move(model);
+  ++modelSerial_;
+  registrar_ = std::make_shared<RegistrationEngine>(model_);
+  density_.reset();
+  inputsOfScoreChanged();
+  // Nothing was registered yet (the session came without a model): register now.
+  if (hasModel() && transformOrigin_ == "none" && !registration_) {
+    registerStart_ = Start::Scratch;
+    if (detection_)
+      registerPending_ = automaticRegistration_ = true;
+    else
+      registerAfterDetect_ = true;
+  }
+  emit modelChanged();
+  emit densityChanged();
+  emit scoreChanged();
+  emit staleChanged();
+  schedule();
+}
+
 void Document::requestRegistration(bool refineFromCurrent) {
-  if (!hasSession()) return;
+  if (!hasSession() || !hasModel()) {
+    if (hasSession()) emit failed("register", "no model: open the tool's model first (File > Open Model)");
+    return;
+  }
   registerPending_ = true;
-  registerRefine_ = refineFromCurrent;
+  automaticRegistration_ = false;
+  registerStart_ = refineFromCurrent ? Start::Current : Start::Scratch;
+  registerOrigin_ = refineFromCurrent ? "refinement" : "registration";
   schedule();
 }
 
 void Document::cancel() {
   registerPending_ = false;
-  if (cancel_) cancel_->store(true);
+  registerAfterDetect_ = false;
+  if (running_ == Job::Register && registerCancel_) registerCancel_->store(true);
 }
 
 void Document::waitForIdle() {
   // Jobs deliver through the event loop: spin it until nothing runs or waits.
   while (busy() || (hasSession() && (detectPending_ || densityPending_ || registerPending_ ||
-                                     timelinePending_))) {
+                                     scorePending_ || timelinePending_))) {
     pool_->waitForDone(20);
     QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
   }
 }
 
 void Document::schedule() {
-  if (running_ != Job::None || !engine_) return;
+  if (running_ != Job::None || !detector_) return;
+  const bool canRegister = detection_ && hasModel();
   if (detectPending_) {
     startDetect();
   } else if (timelinePending_ && detection_) {
     startTimeline();  // interactive and short: before the long jobs
-  } else if (registerPending_ && detection_) {
+  } else if (registerPending_ && canRegister) {
     startRegister();
-  } else if (densityPending_ && detection_) {
+  } else if (densityPending_ && canRegister) {
     startDensity();
+  } else if (scorePending_ && canRegister) {
+    startScore();
   } else {
     return;
   }
@@ -220,74 +356,114 @@ void Document::finished() {
 
 void Document::startDetect() {
   detectPending_ = false;
-  cancel_ = std::make_shared<std::atomic<bool>>(false);
-  auto engine = engine_;
+  detectCancel_ = std::make_shared<std::atomic<bool>>(false);
+  auto engine = detector_;
   const DetectionParams params = params_.detection;
-  auto progress = progressReporter(this, "detect", cancel_);
+  auto progress = progressReporter(this, "detect", detectCancel_);
   runJob<DetectionResult>(
       Job::Detect, [=] { return engine->detector.detect(params, progress); },
-      [this](DetectionResult result) {
+      [this, params](DetectionResult result) {
         ++counters_.detections;
+        ++detectionSerial_;
         detection_ = std::move(result);
-        // The clouds changed: the registration's report describes the old ones (the transform
-        // stays: a manual correction survives a threshold change).
-        densityPending_ = true;
-        if (registerAfterDetect_) {
+        detectionParams_ = params;
+        detectionProblem_.clear();
+        // New clouds: the registration's report describes the old ones (it is now shown as out
+        // of date; the transform stays: a manual correction survives a threshold change).
+        inputsOfScoreChanged();
+        if (registerAfterDetect_ && hasModel()) {
           registerAfterDetect_ = false;
           registerPending_ = true;
-          registerRefine_ = false;
           automaticRegistration_ = true;
         }
         emit detectionChanged();
+        emit scoreChanged();
+        emit staleChanged();
+      },
+      [this](const QString& message) {
+        // The detection shown stays, labelled as made with the previous parameters.
+        detectionProblem_ = message == "cancelled" ? QString("stopped") : message;
+        emit staleChanged();
       });
 }
 
 void Document::startRegister() {
   registerPending_ = false;
-  cancel_ = std::make_shared<std::atomic<bool>>(false);
-  auto engine = engine_;
+  registerCancel_ = std::make_shared<std::atomic<bool>>(false);
+  auto engine = registrar_;
   const RegistrationParams params = params_.registration;
   const PointCloud source = combinedEventCloud(detection_->clouds);
-  const std::optional<Eigen::Matrix4d> seed =
-      registerRefine_ ? std::optional<Eigen::Matrix4d>(transform_) : std::nullopt;
-  const bool refine = registerRefine_;
+  std::optional<Eigen::Matrix4d> seed;
+  if (registerStart_ == Start::Current) seed = transform_;
+  if (registerStart_ == Start::Seed) seed = registerSeed_;
+  const std::string origin = registerStart_ == Start::Scratch ? "registration" : registerOrigin_;
+  const QString what = registerStart_ == Start::Current ? "Refine with ICP"
+                       : registerStart_ == Start::Seed
+                           ? QString("ICP from the project's seed")
+                           : QString("Register (SAC-IA + ICP)");
+  registerStart_ = Start::Scratch;
   const bool automatic = automaticRegistration_;
   automaticRegistration_ = false;
-  auto progress = progressReporter(this, "register", cancel_);
+  const int detectionSerial = detectionSerial_, modelSerial = modelSerial_;
+  const std::weak_ptr<const DocumentModel> model = model_;
+  auto progress = progressReporter(this, "register", registerCancel_);
   runJob<RegistrationResult>(
       Job::Register,
-      [=] {
-        if (!engine->targetSet) {
-          engine->registration.setTarget(*engine->model);
-          engine->targetSet = true;
-        }
-        return engine->registration.align(source, params, seed ? &*seed : nullptr, progress);
-      },
-      [this, refine, automatic](RegistrationResult result) {
+      [=] { return engine->ready().align(source, params, seed ? &*seed : nullptr, progress); },
+      [this, what, origin, automatic, detectionSerial, modelSerial, model](RegistrationResult result) {
         ++counters_.registrations;
+        if (modelSerial != modelSerial_) {
+          emit failed("register", "the model changed while registering: Register again");
+          return;
+        }
         registration_ = result;
+        registeredDetection_ = detectionSerial;
+        registeredModel_ = model;
         emit registrationChanged();
+        emit staleChanged();
         const bool wasClean = undo_.isClean();
-        setTransform(result.transform, refine ? "Refine with ICP" : "Register (SAC-IA + ICP)");
+        setTransform(result.transform, what, origin);
         // The registration made on opening follows from the files and the defaults alone: it
         // is no unsaved work (undo still takes it back).
         if (automatic && wasClean) undo_.setClean();
-      });
+        emit registrationFinished(registrationSummary(result, what));
+      },
+      [](const QString&) {});
+}
+
+void Document::startScore() {
+  scorePending_ = false;
+  auto engine = registrar_;
+  const RegistrationParams params = params_.registration;
+  const PointCloud source = combinedEventCloud(detection_->clouds);
+  const Eigen::Matrix4d transform = transform_;
+  runJob<RegistrationResult>(
+      Job::Score, [=] { return engine->ready().score(source, transform, params); },
+      [this, transform](RegistrationResult result) {
+        ++counters_.scores;
+        if (transform != transform_) return;  // moved again meanwhile: a new score is queued
+        score_ = std::move(result);
+        emit scoreChanged();
+      },
+      [](const QString&) {});
 }
 
 void Document::startDensity() {
   densityPending_ = false;
-  auto engine = engine_;
+  auto model = model_;
   const DensityParams params = params_.density;
   const auto positives = transformPoints(detection_->clouds.positive, transform_);
   const auto negatives = transformPoints(detection_->clouds.negative, transform_);
+  const int modelSerial = modelSerial_;
   runJob<DensityResult>(
-      Job::Density, [=] { return estimateDensity(engine->model->points, positives, negatives, params); },
-      [this](DensityResult result) {
+      Job::Density, [=] { return estimateDensity(model->cloud.points, positives, negatives, params); },
+      [this, modelSerial](DensityResult result) {
         ++counters_.densities;
+        if (modelSerial != modelSerial_) return;  // for a model since replaced
         density_ = std::move(result);
         emit densityChanged();
-      });
+      },
+      [](const QString&) {});
 }
 
 void Document::requestTimeline(std::size_t trial, bool wholeSession) {
@@ -299,8 +475,8 @@ void Document::requestTimeline(std::size_t trial, bool wholeSession) {
 void Document::startTimeline() {
   const auto [trial, whole] = *timelinePending_;
   timelinePending_.reset();
-  auto engine = engine_;
-  const DetectionParams params = params_.detection;
+  auto engine = detector_;
+  const DetectionParams params = detectionParams_.value_or(params_.detection);
   auto detection = std::make_shared<const DetectionResult>(*detection_);
   runJob<TrialTimeline>(
       Job::Timeline,
@@ -310,17 +486,24 @@ void Document::startTimeline() {
       [this](TrialTimeline timeline) {
         ++counters_.timelines;
         emit timelineReady(timeline);
-      });
+      },
+      [](const QString&) {});
 }
 
 Project Document::toProject(const QString& output) const {
+  namespace fs = std::filesystem;
   Project p;
   p.session = folder_.toStdString();
-  p.model = modelFile_.toStdString();
+  // The session's own model stays implicit, so that the project follows the session's manifest.
+  const fs::path own = session_ && !session_->files.model.empty()
+                           ? (fs::path(folder_.toStdString()) / session_->files.model).lexically_normal()
+                           : fs::path();
+  const fs::path model = fs::path(model_->file.toStdString()).lexically_normal();
+  if (!model.empty() && model != own) p.model = model;
+  p.modelSampling = sampling_;
   p.parameters = params_;
   p.seed.pairs = pairs_;
-  // The transform in use is the seed of a rerun: ICP from it reproduces the correction.
-  if (pairs_.empty() && !transform_.isIdentity()) p.seed.transform = transform_;
+  if (transformOrigin_ != "none") p.transform = StoredTransform{transform_, transformOrigin_};
   p.output = output.toStdString();
   return p;
 }

@@ -1,40 +1,37 @@
 #pragma once
-// The workbench window: the 3D view in the middle, docks around it (session and trials,
-// parameters, registration), menus for files, export, editing and views. Wiring only: the
-// document (app/Document.h) holds the state and runs the work; views show it.
-#include <atomic>
-#include <functional>
-#include <memory>
-#include <QMainWindow>
+// The workbench window: the 3D view in the middle (with a banner asking for the model when the
+// session has none), docks around it (session and trials, parameters, registration, timeline,
+// tactile arrays), menus and toolbars. Wiring only: the document (app/gui/Document.h) holds the
+// state and runs the work; each dock has a controller of its own (TrialPanel,
+// RegistrationPanel, TrialInspector), and the File menu's work is FileActions and
+// ExportActions.
 #include <Eigen/Core>
+#include <QMainWindow>
 #include <QString>
+#include <cstdint>
 #include <memory>
 #include <optional>
-#include <cstdint>
 #include <vector>
 
-#include "model/Mesh.h"
-#include "model/Session.h"
-
 class QLabel;
-class QLineEdit;
 class QProgressBar;
 class QPushButton;
-class QSortFilterProxyModel;
-class QStandardItemModel;
 class QTableView;
-class QTableWidget;
-class QDoubleSpinBox;
-class QMenu;
+class QWidget;
 
 namespace actuate {
 
 class Document;
+class ExportActions;
+class Feedback;
+class FileActions;
 class ModelView;
 class ParametersPanel;
-class TimelineView;
+class RegistrationPanel;
 class TactileHeatmapView;
-struct Project;
+class TimelineView;
+class TrialInspector;
+class TrialPanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -43,12 +40,15 @@ class MainWindow : public QMainWindow {
   ~MainWindow() override;
 
   // Loads in the background; the window stays responsive. A bad session shows a dialog naming
-  // the file and the problem and leaves what was open untouched.
-  void openSession(const QString& folder);
+  // the file and the problem and leaves what was open untouched. `modelFile`: another model
+  // than the manifest's (or one for a session without).
+  void openSession(const QString& folder, const QString& modelFile = {});
   // Simulates the built-in drill demo (once, into the cache folder) and opens it.
   void openDemo();
-  // A project: its session, model, parameters and seed. Errors as for sessions.
+  // A project: its session, model, parameters, pairs and transform. Errors as for sessions.
   void openProject(const QString& file);
+  // A session folder or a project file, whichever `path` is (the command line, a drop).
+  void openPath(const QString& path, const QString& modelFile = {});
   // Atomic; returns false (after a dialog when interactive) on failure.
   bool saveProject(const QString& file);
   // Autosave of an unsaved project (every 30 s while it has changes), offered back after a
@@ -59,24 +59,32 @@ class MainWindow : public QMainWindow {
   // Opens the autosaved project (its changes stay unsaved). Interactive: asks first.
   void offerRecovery();
   void recoverAutosave();
-  // Replaces the open session's model (mesh or cloud); the session and parameters stay. The
-  // file is read in the background with its progress in the status bar; Stop cancels it.
+  // Replaces the open session's model (mesh or cloud), one undoable step; the session,
+  // parameters, pairs and transform stay. Read in the background; Stop cancels it.
   void openModel(const QString& file);
-  // Cancels a session or model that is being read (the Stop button while loading).
+  // Cancels a session, model or simulation that is being read or written (Stop).
   void stopLoading();
   // Simulates a session of a built-in tool into `folder` in the background, then opens it.
+  // Refused while another runs.
   void simulateSession(const QString& tool, int trials, std::uint64_t seed, const QString& folder);
-  bool isLoading() const { return loading_; }
-  // Off for scripted runs and tests: errors go to loadFailed only, with no modal dialog.
-  void setInteractive(bool on) { interactive_ = on; }
+  bool isLoading() const;
+  // Off for scripted runs and tests: errors go to the signals and the status bar only, with no
+  // modal dialog.
+  void setInteractive(bool on);
 
   Document* document() const { return doc_; }
   ModelView* view() const { return view_; }
   ParametersPanel* parameters() const { return params_; }
-  QTableView* trialTable() const { return trials_; }
-  TimelineView* timeline() const { return timeline_; }
-  TactileHeatmapView* heatmap() const { return heatmap_; }
-  // Source rows of the trial table that are selected (trial indices).
+  TrialPanel* trialPanel() const { return trials_; }
+  RegistrationPanel* registrationPanel() const { return registration_; }
+  FileActions* fileActions() const { return files_; }
+  ExportActions* exports() const { return exports_; }
+  QTableView* trialTable() const;
+  TimelineView* timeline() const;
+  TactileHeatmapView* heatmap() const;
+  // The banner over the 3D view that asks for a model (hidden while there is one).
+  QWidget* modelBanner() const { return modelBanner_; }
+  // Trial ids of the selected rows of the trial table.
   std::vector<int> selectedTrials() const;
   void selectTrial(int trial);
 
@@ -84,6 +92,7 @@ class MainWindow : public QMainWindow {
   void sessionLoaded(const QString& folder);
   void loadFailed(const QString& message);
   void modelLoaded(const QString& file);
+  void modelFailed(const QString& message);
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -91,79 +100,31 @@ class MainWindow : public QMainWindow {
   void dropEvent(QDropEvent* event) override;
 
  private:
-  struct Loaded;
   void buildMenus();
-  QWidget* buildSessionPanel();
-  QWidget* buildRegistrationPanel();
-  void chooseSession();
-  void chooseProject();
-  void chooseModel();
-  void simulateDialog();
-  bool saveProjectAs();
-  void display(const Loaded& loaded);
-  void fillSummary();
-  void fillTrials();
+  void sessionOpened();
   void refreshScene(bool fitCamera);
-  void refreshSelection();
-  void refreshSelection(bool render);
-  QString sessionSummaryHtml() const;
-  void refreshRegistration();
-  void refreshPairs();
+  void refreshSelection(bool render = true);
+  void refreshModelBanner();
   void onViewClicked(double x, double y);
-  void showError(const QString& title, const QString& message);
-  void addRecent(const QString& key, const QString& path);
-  void rebuildRecentMenu();
-  bool maybeSave();
-  void exportDensity();
-  void exportClouds();
-  void exportTransform();
-  void exportEvents();
-  void exportSnapshot();
-  void applyNudge();
-  void requestTimeline();
-  void showTactileAt(double seconds);
-  void exportSpectrogram();
-  QWidget* buildTimelinePanel();
-  QWidget* buildTactilePanel();
+  void showTrialInTimeline();
 
   Document* doc_ = nullptr;
+  std::unique_ptr<Feedback> feedback_;
+  FileActions* files_ = nullptr;
+  ExportActions* exports_ = nullptr;
   ModelView* view_ = nullptr;
+  QWidget* modelBanner_ = nullptr;
+  QLabel* modelBannerText_ = nullptr;
   ParametersPanel* params_ = nullptr;
-  QLabel* summary_ = nullptr;
-  QLineEdit* filter_ = nullptr;
-  QStandardItemModel* trialModel_ = nullptr;
-  QSortFilterProxyModel* trialProxy_ = nullptr;
-  QTableView* trials_ = nullptr;
-  QLabel* registrationReport_ = nullptr;
-  QTableWidget* pairs_ = nullptr;
-  QPushButton* pickPair_ = nullptr;
-  QDoubleSpinBox* nudge_[6] = {};
+  TrialPanel* trials_ = nullptr;
+  RegistrationPanel* registration_ = nullptr;
+  TrialInspector* inspector_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QPushButton* stop_ = nullptr;
-  QMenu* recentMenu_ = nullptr;
-  TimelineView* timeline_ = nullptr;
-  TactileHeatmapView* heatmap_ = nullptr;
-  bool wholeSession_ = false;
   bool trialChosen_ = false;
-  bool columnsSized_ = false;
-  bool refilling_ = false;
-  bool recovered_ = false;  // the open project came from the autosave
-  const Session* summaryFor_ = nullptr;
-  std::size_t summaryModelPoints_ = 0;
-  QString summaryBase_;  // the first detection of a session picked a trial to show
-  std::optional<std::size_t> timelineTrial_;  // position in Session::trials
-  std::unique_ptr<Project> pendingProject_;
-  std::shared_ptr<const Session> sessionHolder_;  // applied once its session has loaded
-  QString projectFile_;
-  // Pair picking: a click on an event point, then a click on the model.
-  bool picking_ = false;
-  std::optional<Eigen::Vector3d> pickedSource_;  // robot frame
-  bool loading_ = false;
-  // Set by Stop while a session or model is read; the reading thread polls it.
-  std::shared_ptr<std::atomic<bool>> loadCancel_;
-  std::function<bool(double)> loadProgress();
-  bool interactive_ = true;
   bool sceneFitted_ = false;
+  bool sceneHadModel_ = false;
+  std::optional<Eigen::Vector3d> pickHighlight_;
 };
 
 }  // namespace actuate

@@ -15,6 +15,7 @@
 #include "app/DemoSession.h"
 
 #include "actuate/Version.h"
+#include "app/gui/Application.h"
 #include "app/gui/Document.h"
 #include "app/gui/MainWindow.h"
 
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
   if (!haveDisplay()) setenv("QT_QPA_PLATFORM", "offscreen", 1);  // --help, --version
   // VTK needs its OpenGL format before the QApplication exists.
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
-  QApplication app(argc, argv);
+  actuate::Application app(argc, argv);
   QApplication::setApplicationName("actuate");
   QApplication::setOrganizationName("Actuate");
   QApplication::setApplicationVersion(actuate::kVersion);
@@ -93,18 +94,21 @@ int main(int argc, char** argv) {
   parser.setApplicationDescription("Actuate: find where pressing a tool actuates it");
   parser.addHelpOption();
   parser.addVersionOption();
-  parser.addPositionalArgument("session", "Recorded session folder to open");
+  parser.addPositionalArgument("path", "A recorded session folder, or a project (.actuate.json), to open");
   QCommandLineOption demo("demo", "Open the built-in demo (a simulated drill session)");
   QCommandLineOption quitAfter("quit-after-load",
                                "Quit once the session has loaded (exit code 1 if it failed)");
   QCommandLineOption screenshot(
       "screenshot", "Once the session is loaded and processed, save the window as PNG and quit",
       "file");
+  QCommandLineOption model("model", "Open the session with this model (mesh or cloud) instead of "
+                           "its manifest's, or for a session without one", "file");
   QCommandLineOption size("size", "Window size for --screenshot (WIDTHxHEIGHT)", "size", "1600x1000");
   parser.addOption(demo);
   parser.addOption(quitAfter);
   parser.addOption(screenshot);
   parser.addOption(size);
+  parser.addOption(model);
   parser.process(app);
 
   actuate::MainWindow window;
@@ -120,7 +124,10 @@ int main(int argc, char** argv) {
     QObject::connect(&window, &actuate::MainWindow::sessionLoaded, &app, [&window, file] {
       auto* poll = new QTimer(&window);
       QObject::connect(poll, &QTimer::timeout, &window, [&window, poll, file] {
-        if (window.document()->busy() || !window.document()->density()) return;
+        // A session without a model has no density to wait for: its detection is the result.
+        const actuate::Document* doc = window.document();
+        if (doc->busy() || window.isLoading() || !doc->detection()) return;
+        if (doc->hasModel() && !doc->density()) return;
         poll->stop();
         QTimer::singleShot(400, &window, [&window, file] {
           const bool ok = window.grab().save(file);
@@ -151,6 +158,6 @@ int main(int argc, char** argv) {
   if (parser.isSet(demo))
     QTimer::singleShot(0, &window, &actuate::MainWindow::openDemo);
   else if (!args.isEmpty())
-    QTimer::singleShot(0, &window, [&window, s = args.first()] { window.openSession(s); });
+    QTimer::singleShot(0, &window, [&window, s = args.first(), m = parser.value(model)] { window.openPath(s, m); });
   return app.exec();
 }

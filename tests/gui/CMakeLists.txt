@@ -2,15 +2,23 @@
 # xvfb-run), and a screenshot of the whole window on the demo against a baseline.
 if(ACTUATE_BUILD_GUI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
-  add_executable(test_gui test_main_window.cpp)
+  add_executable(test_gui test_main_window.cpp test_workbench_sessions.cpp)
   target_link_libraries(test_gui PRIVATE actuate_gui GTest::gtest Qt5::Test actuate_warnings)
+  # Sessions written by another program come from tests/data/write_session.py, run by Debian's
+  # python3 (standard library only); projects are checked against actuate-cli, and the command
+  # line against actuate itself.
   target_compile_definitions(test_gui PRIVATE
-    ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+    ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work"
+    ACTUATE_PYTHON="/usr/bin/python3"
+    ACTUATE_WRITE_SESSION="${CMAKE_SOURCE_DIR}/tests/data/write_session.py"
+    ACTUATE_CLI="$<TARGET_FILE:actuate-cli>"
+    ACTUATE_GUI="$<TARGET_FILE:actuate>")
+  add_dependencies(test_gui actuate-cli actuate)
   # One process for all cases: a QApplication per process, and the session simulated once.
   add_test(NAME gui.main_window COMMAND test_gui)
   # RUN_SERIAL: Xvfb here refuses some connections when several clients connect at once
   # (widgets/XDisplay.cpp); Qt does not retry, so the Qt processes run alone.
-  set_tests_properties(gui.main_window PROPERTIES LABELS "gui;xvfb" TIMEOUT 300 RUN_SERIAL TRUE
+  set_tests_properties(gui.main_window PROPERTIES LABELS "gui;xvfb" TIMEOUT 900 RUN_SERIAL TRUE
     ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
 
   # Without a display: --version, a clear refusal, and the headless demo (runs its own xvfb-run).

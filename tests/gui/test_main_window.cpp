@@ -23,6 +23,8 @@
 #include "tests/GridStl.h"
 #include "app/gui/Document.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/Application.h"
+#include "tests/gui/GuiTestSupport.h"
 #include "io/ProjectFile.h"
 #include "model/Error.h"
 #include "model/Registration.h"
@@ -34,56 +36,6 @@ namespace actuate {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path workDir() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::path(ACTUATE_TEST_WORK_DIR) / ("gui-" + std::to_string(getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-// A 24-trial drill session, simulated once per process.
-const fs::path& sessionFolder() {
-  static const fs::path folder = [] {
-    SimulatorParams p;
-    p.trials = 24;
-    p.seed = 4;
-    const fs::path f = workDir() / "drill";
-    writeSimulatedSession(makeDrill(), p, f);
-    return f;
-  }();
-  return folder;
-}
-
-bool waitFor(const std::function<bool()>& done, int ms = 60000) {
-  QElapsedTimer t;
-  t.start();
-  while (!done()) {
-    if (t.elapsed() > ms) return false;
-    QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
-  }
-  return true;
-}
-
-// Opens the session and waits until detection, registration and density have run.
-void openAndWait(MainWindow& w, const fs::path& folder) {
-  QSignalSpy loaded(&w, &MainWindow::sessionLoaded);
-  w.openSession(QString::fromStdString(folder.string()));
-  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << "session did not load";
-  ASSERT_TRUE(waitFor([&] { return !w.document()->busy() && w.document()->density(); }))
-      << "pipeline did not finish";
-}
-
-int tableCount(MainWindow& w, int column, const QString& value) {
-  const auto* model = w.trialTable()->model();
-  int n = 0;
-  for (int r = 0; r < model->rowCount(); ++r)
-    n += model->index(r, column).data().toString() == value ? 1 : 0;
-  return n;
-}
 
 class MainWindowTest : public ::testing::Test {
  protected:
@@ -379,7 +331,7 @@ TEST_F(MainWindowTest, SimulatingASessionOpensIt) {
 int main(int argc, char** argv) {
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QStandardPaths::setTestModeEnabled(true);  // settings and caches of their own
-  QApplication app(argc, argv);
+  actuate::Application app(argc, argv);  // the workbench's own: it catches what escapes a slot
   QApplication::setOrganizationName("ActuateTests");
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
