@@ -31,6 +31,11 @@ def actuating(t):
     return any(a <= t < b for _, _, _, a, b in TRIALS)
 
 
+def pressing(t):
+    """The hand closes on the tool in the second half of each localization stage."""
+    return any(ls + 0.5 * (le - ls) <= t < le for _, ls, le, _, _ in TRIALS)
+
+
 manifest = {
     "format": "audio-tactile-session",
     "version": 1,
@@ -65,6 +70,8 @@ with open(path("tactile.csv"), "w", newline="") as f:
     while t < DURATION:
         base = 500 + (300 if actuating(t) else 0)
         values = [base + random.gauss(0, 5) for _ in range(96)]
+        if pressing(t):  # a contact patch: half of each array's cells
+            values = [v + (250 if i % 24 < 12 else 0) for i, v in enumerate(values)]
         w.writerow(["%.5f" % t] + [("%.4e" if i % 3 == 0 else "%.2f") % v for i, v in enumerate(values)])
         t += 0.01 + random.uniform(-0.003, 0.003)
 
@@ -82,12 +89,14 @@ with open(path("poses.csv"), "w", newline="") as f:
             w.writerow([t, frame, 0.5 + 0.01 * i, -0.03 + 1e-3 * t, "%.6e" % (0.2 + 0.001 * i),
                         0.0, 0.0, scale * math.sin(angle / 2), scale * math.cos(angle / 2)])
 
-# Audio: channel 0 another microphone's noise, channel 1 (the one named) a tone while actuating.
+# Audio: channel 0 another microphone's noise, channel 1 (the one named) the tool's motor while
+# actuating: a tone with its harmonic over broadband noise, as a drill sounds.
 frames = int(DURATION * RATE)
 samples = []
 for n in range(frames):
     t = n / RATE
-    tone = 0.5 * math.sin(2 * math.pi * 880 * t) if actuating(t) else 0.0
+    tone = (0.4 * math.sin(2 * math.pi * 880 * t) + 0.15 * math.sin(2 * math.pi * 1760 * t)
+            + 0.25 * random.uniform(-1, 1)) if actuating(t) else 0.0
     samples += [int(3000 * random.uniform(-1, 1)), int(32767 * (tone + random.uniform(-0.01, 0.01)))]
 with wave.open(path("mic.wav"), "wb") as f:
     f.setnchannels(2)
