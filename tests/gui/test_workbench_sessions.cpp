@@ -77,6 +77,7 @@ TEST(ForeignSessions, ASessionWithoutAModelOpensDetectsAndAsksForTheModel) {
   Window win;
   QSignalSpy loaded(&win.w, &MainWindow::sessionLoaded);
   QSignalSpy failed(&win.w, &MainWindow::loadFailed);
+  QSignalSpy stageFailed(win.doc(), &Document::failed);
   win.w.openSession(QString::fromStdString(foreignSession().string()));
   ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 || failed.count() > 0; }));
   ASSERT_EQ(failed.count(), 0) << failed.at(0).at(0).toString().toStdString();
@@ -92,6 +93,8 @@ TEST(ForeignSessions, ASessionWithoutAModelOpensDetectsAndAsksForTheModel) {
   EXPECT_EQ(doc->density(), nullptr);
   EXPECT_EQ(doc->counters().registrations, 0);
   EXPECT_EQ(doc->counters().densities, 0);
+  EXPECT_EQ(stageFailed.count(), 0) << "no stage was even tried: "
+                                    << (stageFailed.isEmpty() ? std::string() : stageFailed.at(0).at(1).toString().toStdString());
   EXPECT_FALSE(win.w.registrationPanel()->registerButton()->isEnabled());
   EXPECT_TRUE(win.w.registrationPanel()->reportText().contains("No model"));
   // The window asks for it.
@@ -322,15 +325,15 @@ TEST_F(Workbench, AFailedDetectionIsNotShownUnderTheNewParameters) {
 TEST_F(Workbench, StopStopsARegistrationButNotADetection) {
   Document* doc = win.doc();
   PipelineParams p = doc->params();
-  p.detection.audio.sigma = 3.0;
+  p.detection.spectrogram.hopSeconds = 0.012;  // a new spectrogram: long enough to be stopped
   QSignalSpy failed(doc, &Document::failed);
-  doc->setParams(p, "Audio sigma");
+  doc->setParams(p, "Hop s");
   ASSERT_TRUE(doc->busy()) << "the detection runs";
   doc->cancel();  // Stop, pressed while it runs
   ASSERT_TRUE(waitFor([&] { return idle(doc); }));
   EXPECT_EQ(failed.count(), 0);
   EXPECT_FALSE(doc->detectionStale());
-  EXPECT_DOUBLE_EQ(doc->params().detection.audio.sigma, 3.0);
+  EXPECT_DOUBLE_EQ(doc->detection()->params.spectrogram.hopSeconds, 0.012);
 }
 
 TEST_F(Workbench, CtrlZInAParameterUndoesAndTwoCommittedEditsAreTwoSteps) {
