@@ -61,6 +61,16 @@ std::string slurp(const fs::path& file) {
   return s.str();
 }
 
+// actuate-cli process --project FILE --out DIR; the transform it wrote.
+void processProject(const fs::path& file, const fs::path& out, Eigen::Matrix4d& transform) {
+  QProcess cli;
+  cli.start(ACTUATE_CLI, {"process", "--project", QString::fromStdString(file.string()), "--out",
+                          QString::fromStdString(out.string()), "--quiet"});
+  ASSERT_TRUE(cli.waitForFinished(120000));
+  ASSERT_EQ(cli.exitCode(), 0) << cli.readAllStandardError().toStdString();
+  transform = readTransformFile(out / "transform.json");
+}
+
 struct Window {
   Window() {
     w.setInteractive(false);
@@ -206,13 +216,8 @@ TEST_F(Workbench, AProjectReopensExactlyTheTransformItSavedInTheGuiAndTheCli) {
   EXPECT_FALSE(other.doc()->isModified());
 
   // actuate-cli process on the same project uses the same transform.
-  const fs::path out = workDir() / "exact-out";
-  QProcess cli;
-  cli.start(ACTUATE_CLI, {"process", "--project", QString::fromStdString(file.string()), "--out",
-                          QString::fromStdString(out.string()), "--quiet"});
-  ASSERT_TRUE(cli.waitForFinished(120000));
-  ASSERT_EQ(cli.exitCode(), 0) << cli.readAllStandardError().toStdString();
-  const Eigen::Matrix4d fromCli = readTransformFile(out / "transform.json");
+  Eigen::Matrix4d fromCli;
+  ASSERT_NO_FATAL_FAILURE(processProject(file, workDir() / "exact-out", fromCli));
   EXPECT_LT((fromCli - saved).cwiseAbs().maxCoeff(), 1e-12) << fromCli;
 }
 
@@ -240,13 +245,8 @@ TEST_F(Workbench, AVersionOneProjectWithPairsIsFittedThenRefinedAsTheCliDoes) {
   EXPECT_EQ(other.doc()->counters().registrations, 1);
   EXPECT_FALSE(other.doc()->isModified()) << "what follows from the file is no unsaved work";
 
-  const fs::path out = workDir() / "v1-out";
-  QProcess cli;
-  cli.start(ACTUATE_CLI, {"process", "--project", QString::fromStdString(file.string()), "--out",
-                          QString::fromStdString(out.string()), "--quiet"});
-  ASSERT_TRUE(cli.waitForFinished(120000));
-  ASSERT_EQ(cli.exitCode(), 0) << cli.readAllStandardError().toStdString();
-  const Eigen::Matrix4d fromCli = readTransformFile(out / "transform.json");
+  Eigen::Matrix4d fromCli;
+  ASSERT_NO_FATAL_FAILURE(processProject(file, workDir() / "v1-out", fromCli));
   // The same ICP from the same fit on the same clouds: the same answer. ICP composes its rotation
   // in single precision (~1e-7 off orthonormal) and the file holds it projected onto an exact
   // rotation, so the entries agree to 1e-5 (an angle metric would amplify that skew).
