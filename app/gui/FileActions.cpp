@@ -30,6 +30,7 @@ FileActions::FileActions(Document* doc, const Feedback* feedback, QObject* paren
   connect(loader_, &SessionLoader::sessionRead, this, &FileActions::sessionRead);
   connect(loader_, &SessionLoader::sessionFailed, this, [this](const QString& folder, const QString& message) {
     pendingProject_.reset();
+    pendingProjectFile_.clear();
     recovered_ = false;
     emit loadFailed(message);
     feedback_->error("Cannot open session " + folder, message);
@@ -85,15 +86,16 @@ void FileActions::sessionRead(const std::shared_ptr<LoadedSession>& loaded) {
   std::unique_ptr<Project> project = std::move(pendingProject_);
   doc_->setSession(loaded->session, std::move(loaded->modelCloud), std::move(loaded->mesh), loaded->folder,
                    loaded->modelFile, /*registerWhenDetected=*/!project);
-  bool projectApplied = false;
   if (project) {
-    projectApplied = feedback_->guard("Cannot apply the project", [&] { doc_->applyProject(*project, recovered_); });
-    if (recovered_) projectFile_.clear();  // "Save" asks where: the autosave is not the user's file
+    // A project that does not apply still leaves its session open, with the message.
+    feedback_->guard("Cannot apply the project", [&] { doc_->applyProject(*project, recovered_); });
+    // "Save" asks where for a recovered autosave: it is not the user's file.
+    projectFile_ = pendingProjectFile_;
+    if (!projectFile_.isEmpty()) addRecent("recent/projects", projectFile_);
   } else {
     projectFile_.clear();
   }
   recovered_ = false;
-  (void)projectApplied;
   emit sessionOpened();
   addRecent("recent/sessions", loaded->folder);
   QString text = QString("Loaded %1 trials from %2; detecting events ...")
@@ -134,10 +136,8 @@ void FileActions::openProject(const QString& file) {
     feedback_->error("Cannot open project", QString::fromStdString(e.what()));
     return;
   }
-  if (!recovered_) {
-    projectFile_ = file;
-    addRecent("recent/projects", file);
-  }
+  // The project becomes the one "Save" writes only once its session has opened.
+  pendingProjectFile_ = recovered_ ? QString() : file;
   openSession(QString::fromStdString(pendingProject_->session.string()));
 }
 

@@ -81,6 +81,7 @@ class FileActions : public QObject {
   QMenu* recentMenu_ = nullptr;
   std::unique_ptr<Project> pendingProject_;  // applied once its session has been read
   QString projectFile_;
+  QString pendingProjectFile_;  // the project being opened (empty: an autosave, or none)
   bool recovered_ = false;  // the open project came from the autosave
 };
 

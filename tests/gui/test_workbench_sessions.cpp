@@ -221,6 +221,23 @@ TEST_F(Workbench, AProjectReopensExactlyTheTransformItSavedInTheGuiAndTheCli) {
   EXPECT_LT((fromCli - saved).cwiseAbs().maxCoeff(), 1e-12) << fromCli;
 }
 
+TEST_F(Workbench, AProjectWhoseSessionFailsLeavesSaveWritingTheOpenProject) {
+  const fs::path good = workDir() / "good.actuate.json";
+  ASSERT_TRUE(win.w.saveProject(QString::fromStdString(good.string())));
+  const fs::path bad = workDir() / "bad-session";
+  fs::remove_all(bad);
+  fs::create_directories(bad);
+  std::ofstream(bad / "session.json") << "{";
+  const fs::path badProject = workDir() / "bad.actuate.json";
+  std::ofstream(badProject) << "{\"format\": \"actuate-project\", \"version\": 2, \"session\": \"" << bad.string() << "\"}";
+  QSignalSpy failed(&win.w, &MainWindow::loadFailed);
+  win.w.openProject(QString::fromStdString(badProject.string()));
+  ASSERT_TRUE(waitFor([&] { return failed.count() > 0; }));
+  EXPECT_EQ(win.w.fileActions()->projectFile().toStdString(), good.string())
+      << "Save would write the open session into the project that failed";
+  EXPECT_EQ(win.doc()->folder().toStdString(), sessionFolder().string());
+}
+
 TEST_F(Workbench, AVersionOneProjectWithPairsIsFittedThenRefinedAsTheCliDoes) {
   Document* doc = win.doc();
   const Eigen::Matrix4d registered = doc->transform();
