@@ -127,6 +127,16 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent), nextMergeId
   setParams(params_);
 }
 
+ParametersPanel::~ParametersPanel() {
+  // QWidget deletes the editors after this class's members are gone, and an editor that loses
+  // the focus on its way out still emits editingFinished and passes through the event filter:
+  // neither may reach endEdit or mergeIds_ then (AddressSanitizer caught it).
+  for (QObject* child : findChildren<QObject*>()) {
+    child->removeEventFilter(this);
+    QObject::disconnect(child, nullptr, this, nullptr);
+  }
+}
+
 void ParametersPanel::addDouble(QFormLayout* form, const QString& label, double min, double max,
                                 double step, int decimals,
                                 std::function<double&(PipelineParams&)> field, bool slider,

@@ -20,6 +20,7 @@ class ParametersPanel : public QWidget {
   Q_OBJECT
  public:
   explicit ParametersPanel(QWidget* parent = nullptr);
+  ~ParametersPanel() override;
 
   // Shows `params` without emitting edited().
   void setParams(const PipelineParams& params);
