@@ -57,8 +57,9 @@ inline bool waitFor(const std::function<bool()>& done, int ms = 60000) {
 inline void openAndWait(MainWindow& w, const fs::path& folder) {
   QSignalSpy loaded(&w, &MainWindow::sessionLoaded);
   w.openSession(QString::fromStdString(folder.string()));
-  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << "session did not load";
-  ASSERT_TRUE(waitFor([&] { return !w.document()->busy() && w.document()->density(); }))
+  // Generous: under the sanitizers on two loaded cores a first load has taken over a minute.
+  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }, 180000)) << "session did not load";
+  ASSERT_TRUE(waitFor([&] { return !w.document()->busy() && w.document()->density(); }, 180000))
       << "pipeline did not finish";
 }
 
