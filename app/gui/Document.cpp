@@ -133,7 +133,6 @@ void Document::setSession(std::shared_ptr<const Session> session, PointCloud mod
   ++generation_;
   session_ = std::move(session);
   model_ = std::make_shared<const DocumentModel>(DocumentModel{std::move(model), std::move(mesh), modelFile});
-  ++modelSerial_;
   folder_ = folder;
   pairs_.clear();
   transform_ = Eigen::Matrix4d::Identity();
@@ -196,7 +195,7 @@ bool Document::detectionStale() const {
 
 bool Document::registrationStale() const {
   return registration_ &&
-         (registeredDetection_ != detectionSerial_ || registeredModel_.lock().get() != model_.get());
+         (registeredDetection_ != detectionSerial_ || registeredModel_.lock() != model_);
 }
 
 void Document::setParams(const PipelineParams& params, const QString& what, int mergeId) {
@@ -283,7 +282,6 @@ void Document::applyModel(std::shared_ptr<const DocumentModel> model) {
   if (registerCancel_) registerCancel_->store(true);  // it registers onto the old model
   registerPending_ = false;
   model_ = std::move(model);
-  ++modelSerial_;
   registrar_ = std::make_shared<RegistrationEngine>(model_);
   density_.reset();
   inputsOfScoreChanged();
@@ -404,15 +402,15 @@ void Document::startRegister() {
   registerStart_ = Start::Scratch;
   const bool automatic = automaticRegistration_;
   automaticRegistration_ = false;
-  const int detectionSerial = detectionSerial_, modelSerial = modelSerial_;
+  const int detectionSerial = detectionSerial_;
   const std::weak_ptr<const DocumentModel> model = model_;
   auto progress = progressReporter(this, "register", registerCancel_);
   runJob<RegistrationResult>(
       Job::Register,
       [=] { return engine->ready().align(source, params, seed ? &*seed : nullptr, progress); },
-      [this, what, origin, automatic, detectionSerial, modelSerial, model](RegistrationResult result) {
+      [this, what, origin, automatic, detectionSerial, model](RegistrationResult result) {
         ++counters_.registrations;
-        if (modelSerial != modelSerial_) {
+        if (model.lock() != model_) {
           emit failed("register", "the model changed while registering: Register again");
           return;
         }
@@ -454,12 +452,11 @@ void Document::startDensity() {
   const DensityParams params = params_.density;
   const auto positives = transformPoints(detection_->clouds.positive, transform_);
   const auto negatives = transformPoints(detection_->clouds.negative, transform_);
-  const int modelSerial = modelSerial_;
   runJob<DensityResult>(
       Job::Density, [=] { return estimateDensity(model->cloud.points, positives, negatives, params); },
-      [this, modelSerial](DensityResult result) {
+      [this, model](DensityResult result) {
         ++counters_.densities;
-        if (modelSerial != modelSerial_) return;  // for a model since replaced
+        if (model != model_) return;  // for a model since replaced
         density_ = std::move(result);
         emit densityChanged();
       },

@@ -199,7 +199,7 @@ class Document : public QObject {
   std::weak_ptr<const DocumentModel> registeredModel_;
   std::optional<RegistrationResult> score_;
   std::optional<DensityResult> density_;
-  int detectionSerial_ = 0, modelSerial_ = 0;
+  int detectionSerial_ = 0;
   QUndoStack undo_;
 
   std::shared_ptr<DetectorEngine> detector_;
