@@ -16,7 +16,8 @@ export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 
 bash "$root/packaging/install-deps.sh"
 cd "$root"
-[ -f build-asan/CMakeCache.txt ] || cmake --preset asan >/dev/null
+# Configured every time: the preset's flags then apply to an existing build-asan/ as well.
+cmake --preset asan >/dev/null
 cmake --build --preset asan -j "$jobs"
 
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:halt_on_error=1"
