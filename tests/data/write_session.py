@@ -4,8 +4,15 @@
 exponents, unnormalised quaternions, an extra pose frame, unknown manifest keys, and a stereo WAV
 with the microphone on channel 1. Standard library only.
 
-Usage: write_session.py OUTDIR
+Usage: write_session.py OUTDIR [--encoding pcm16|pcm24|float32]
+
+--encoding picks the WAV's sample format (16-bit PCM by default; 24-bit PCM; 32-bit IEEE float,
+format tag 3 with a fact chunk, written by hand since the wave module writes only PCM). Every
+encoding carries the same signal: the 16-bit file truncates it to 16-bit steps, the others keep
+it at their own resolution, scaled so that every reader's full scale (2^15, 2^23, 1.0) is the
+same level. Every other file is byte-identical across encodings.
 """
+import argparse
 import csv
 import json
 import math
@@ -15,7 +22,12 @@ import struct
 import sys
 import wave
 
-out = sys.argv[1]
+parser = argparse.ArgumentParser(description="Writes a small third-party recorded session.")
+parser.add_argument("out", help="the session folder to write")
+parser.add_argument("--encoding", choices=["pcm16", "pcm24", "float32"], default="pcm16",
+                    help="the WAV's sample format (default pcm16)")
+args = parser.parse_args()
+out = args.out
 os.makedirs(out, exist_ok=True)
 random.seed(7)
 DURATION, RATE = 10.0, 16000
@@ -92,14 +104,36 @@ with open(path("poses.csv"), "w", newline="") as f:
 # Audio: channel 0 another microphone's noise, channel 1 (the one named) the tool's motor while
 # actuating: a tone with its harmonic over broadband noise, as a drill sounds.
 frames = int(DURATION * RATE)
-samples = []
+levels = []  # in 16-bit steps (full scale 32768), interleaved: channel 0, channel 1, ...
 for n in range(frames):
     t = n / RATE
     tone = (0.4 * math.sin(2 * math.pi * 880 * t) + 0.15 * math.sin(2 * math.pi * 1760 * t)
             + 0.25 * random.uniform(-1, 1)) if actuating(t) else 0.0
-    samples += [int(3000 * random.uniform(-1, 1)), int(32767 * (tone + random.uniform(-0.01, 0.01)))]
-with wave.open(path("mic.wav"), "wb") as f:
-    f.setnchannels(2)
-    f.setsampwidth(2)
-    f.setframerate(RATE)
-    f.writeframes(struct.pack("<%dh" % len(samples), *samples))
+    levels += [3000 * random.uniform(-1, 1), 32767 * (tone + random.uniform(-0.01, 0.01))]
+
+
+def write_float_wav(file, channels, rate, values):
+    """RIFF/WAVE with WAVE_FORMAT_IEEE_FLOAT (3): an 18-byte fmt chunk and a fact chunk."""
+    data = struct.pack("<%df" % len(values), *values)
+    fmt = struct.pack("<HHIIHHH", 3, channels, rate, rate * channels * 4, channels * 4, 32, 0)
+    fact = struct.pack("<I", len(values) // channels)
+    body = (b"WAVE" + b"fmt " + struct.pack("<I", len(fmt)) + fmt + b"fact" + struct.pack("<I", 4)
+            + fact + b"data" + struct.pack("<I", len(data)) + data)
+    with open(file, "wb") as f:
+        f.write(b"RIFF" + struct.pack("<I", len(body)) + body)
+
+
+if args.encoding == "float32":
+    write_float_wav(path("mic.wav"), 2, RATE, [v / 32768 for v in levels])
+else:
+    if args.encoding == "pcm16":
+        width, data = 2, struct.pack("<%dh" % len(levels), *[int(v) for v in levels])
+    else:  # pcm24: three little-endian bytes per sample, 2^23 full scale
+        width = 3
+        data = b"".join(struct.pack("<i", max(-(1 << 23), min((1 << 23) - 1, round(v * 256))))[:3]
+                        for v in levels)
+    with wave.open(path("mic.wav"), "wb") as f:
+        f.setnchannels(2)
+        f.setsampwidth(width)
+        f.setframerate(RATE)
+        f.writeframes(data)

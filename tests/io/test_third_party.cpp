@@ -1,12 +1,18 @@
 // A session written by another program (tests/data/write_session.py, which follows the format page
-// alone) loads; broken copies of it are refused with the right message.
+// alone) loads; broken copies of it are refused with the right message; its 24-bit PCM and 32-bit
+// float variants load as the same signal and detect the same events. The script runs under
+// Debian's python (ACTUATE_PYTHON, from CMake), not whatever python3 is first on PATH.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <map>
 
 #include "SessionTestUtil.h"
+#include "model/EventDetector.h"
 
 namespace actuate::test {
 namespace {
@@ -15,21 +21,34 @@ using ::testing::HasSubstr;
 
 class ThirdPartySession : public ::testing::Test {
  protected:
-  static void TearDownTestSuite() { fs::remove_all(original_); }
+  static void TearDownTestSuite() {
+    fs::remove_all(original_);
+    for (const auto& [encoding, folder] : variants_) fs::remove_all(folder);
+  }
 
   static void SetUpTestSuite() {
-    available_ = std::system("python3 --version > /dev/null 2>&1") == 0;
+    available_ = std::system("\"" ACTUATE_PYTHON "\" --version > /dev/null 2>&1") == 0;
     if (!available_) return;
     // Per process: CTest runs each test case in its own process, in parallel.
-    original_ = fs::path(ACTUATE_TEST_WORK_DIR) / ("ThirdPartySession.original." + std::to_string(getpid()));
-    fs::remove_all(original_);
-    const std::string command =
-        "python3 \"" ACTUATE_TEST_DATA_DIR "/write_session.py\" \"" + original_.string() + "\"";
-    written_ = std::system(command.c_str()) == 0;
+    const fs::path work = fs::path(ACTUATE_TEST_WORK_DIR);
+    const std::string pid = std::to_string(getpid());
+    original_ = work / ("ThirdPartySession.original." + pid);
+    written_ = write(original_, "pcm16");
+    for (const char* encoding : {"pcm24", "float32"}) {
+      variants_[encoding] = work / ("ThirdPartySession." + std::string(encoding) + "." + pid);
+      written_ = written_ && write(variants_[encoding], encoding);
+    }
+  }
+
+  static bool write(const fs::path& folder, const std::string& encoding) {
+    fs::remove_all(folder);
+    const std::string command = "\"" ACTUATE_PYTHON "\" \"" ACTUATE_TEST_DATA_DIR
+                                "/write_session.py\" \"" + folder.string() + "\" --encoding " + encoding;
+    return std::system(command.c_str()) == 0;
   }
 
   void SetUp() override {
-    if (!available_) GTEST_SKIP() << "python3 is not available";
+    if (!available_) GTEST_SKIP() << ACTUATE_PYTHON " is not available";
     ASSERT_TRUE(written_) << "write_session.py failed";
   }
 
@@ -41,12 +60,14 @@ class ThirdPartySession : public ::testing::Test {
   }
 
   static bool available_, written_;
-  static fs::path original_;
+  static fs::path original_;                        // 16-bit PCM
+  static std::map<std::string, fs::path> variants_;  // by encoding: pcm24, float32
 };
 
 bool ThirdPartySession::available_ = false;
 bool ThirdPartySession::written_ = false;
 fs::path ThirdPartySession::original_;
+std::map<std::string, fs::path> ThirdPartySession::variants_;
 
 TEST_F(ThirdPartySession, Loads) {
   const Session s = readSession(original_);
@@ -91,6 +112,76 @@ TEST_F(ThirdPartySession, Loads) {
   EXPECT_EQ(back.tactile.times, s.tactile.times);
   EXPECT_EQ(back.tactile.values, s.tactile.values);
   EXPECT_THAT(back.unknownManifestKeys, HasSubstr("\"gain_db\""));
+}
+
+// The 24-bit and float files carry the 16-bit file's signal at a finer resolution: the 16-bit one
+// truncates each level toward zero, so the two differ by less than one 16-bit step (2^-15) at
+// every sample, and by a fraction of a step in RMS (uniform truncation error: 2^-15 / sqrt(3)).
+// Detection on them must then be the same: the same actuated trials with onsets within one
+// spectrogram frame (one hop), the same touches at the same times (the tactile files are the
+// same bytes), the same cloud points.
+TEST_F(ThirdPartySession, EveryEncodingLoadsAsTheSameSignalAndDetectsTheSameEvents) {
+  const Session ref = readSession(original_);
+  ASSERT_EQ(ref.audio.encoding, "pcm16");
+  EventDetector refDetector(ref);
+  const DetectionResult want = refDetector.detect(DetectionParams{});
+  const double hopSeconds = refDetector.spectrogram().hop / ref.audio.sampleRate;
+  // The comparison says little unless the 16-bit session has events of both kinds.
+  int actuated = 0, touches = 0;
+  for (const TrialDetection& t : want.trials) {
+    actuated += t.actuated;
+    for (const ArrayTouch& touch : t.touches) touches += touch.touched;
+  }
+  EXPECT_EQ(actuated, 3);
+  EXPECT_GE(touches, 3);
+
+  constexpr double step16 = 1.0 / 32768;
+  for (const auto& [encoding, folder] : variants_) {
+    SCOPED_TRACE(encoding);
+    const Session s = readSession(folder);
+    EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+    EXPECT_EQ(s.audio.encoding, encoding);
+    EXPECT_EQ(s.audio.sampleRate, ref.audio.sampleRate);
+    EXPECT_EQ(s.audio.channel, 1);
+    EXPECT_EQ(s.audio.channelCount, 2);
+    ASSERT_EQ(s.audio.samples.size(), ref.audio.samples.size());
+    double worst = 0, sumSquares = 0;
+    for (std::size_t i = 0; i < s.audio.samples.size(); ++i) {
+      const double d = double(s.audio.samples[i]) - double(ref.audio.samples[i]);
+      worst = std::max(worst, std::abs(d));
+      sumSquares += d * d;
+    }
+    const double rms = std::sqrt(sumSquares / double(s.audio.samples.size()));
+    std::printf("[ figures  ] %s against pcm16: max |difference| %.3f steps, RMS %.3f steps\n",
+                encoding.c_str(), worst / step16, rms / step16);
+    EXPECT_LT(worst, step16 * 1.001);
+    EXPECT_GT(rms, step16 * 0.45);  // finer than 16 bits (not the 16-bit levels padded)
+    EXPECT_LT(rms, step16 * 0.70);
+    EXPECT_EQ(s.tactile.values, ref.tactile.values);
+
+    EventDetector detector(s);
+    const DetectionResult got = detector.detect(DetectionParams{});
+    ASSERT_EQ(got.trials.size(), want.trials.size());
+    for (std::size_t t = 0; t < got.trials.size(); ++t) {
+      SCOPED_TRACE("trial " + std::to_string(t));
+      const TrialDetection &g = got.trials[t], &w = want.trials[t];
+      EXPECT_EQ(g.actuated, w.actuated);
+      if (g.actuated && w.actuated) {
+        EXPECT_LE(std::abs(g.actuationTime - w.actuationTime), hopSeconds * 1.0001);
+      }
+      ASSERT_EQ(g.touches.size(), w.touches.size());
+      for (std::size_t a = 0; a < g.touches.size(); ++a) {
+        EXPECT_EQ(g.touches[a].touched, w.touches[a].touched) << "array " << a;
+        if (g.touches[a].touched && w.touches[a].touched) {
+          EXPECT_EQ(g.touches[a].time, w.touches[a].time) << "array " << a;
+          EXPECT_EQ(g.touches[a].cells, w.touches[a].cells) << "array " << a;
+        }
+      }
+    }
+    EXPECT_EQ(got.clouds.tactile.size(), want.clouds.tactile.size());
+    EXPECT_EQ(got.clouds.positive.size(), want.clouds.positive.size());
+    EXPECT_EQ(got.clouds.negative.size(), want.clouds.negative.size());
+  }
 }
 
 TEST_F(ThirdPartySession, RowsOfOtherFramesAreNotRead) {
