@@ -15,6 +15,7 @@
 #include <QVTKOpenGLNativeWidget.h>
 #include <vtkRenderer.h>
 #include <Eigen/Geometry>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -58,9 +59,23 @@ TEST_F(MainWindowTest, LoadingFillsTheTrialTableFromTheDetection) {
   EXPECT_EQ(tableCount(*window, 2, "yes"), actuated);
   EXPECT_EQ(tableCount(*window, 2, "no"), 24 - actuated);
   EXPECT_EQ(tableCount(*window, 4, "A+"), static_cast<int>(d->clouds.positive.size()));
-  // Registered automatically on load: the transform is no longer the identity.
+  // Registered automatically on load, onto the simulator's true pose of the drill: the shown
+  // transform is compared with ground_truth.json's model_from_robot as actuate-cli evaluate
+  // compares them (rotationErrorDeg, translationError). On this session (24 trials, seed 4: 72
+  // touch points) the registration's optimum itself lies 4.4 to 4.9 deg and 2.8 to 3.1 mm from
+  // the truth (measured with actuate-cli process over SAC-IA seeds 1-6 and model seeds 1-2;
+  // the default gives 4.79 deg, 2.99 mm). The bounds, 6 deg and 5 mm, leave about 1 deg and 2 mm
+  // for sampling and convergence changes; a wrong pose is far beyond them (SAC-IA's best
+  // hypothesis alone: 67 deg; ICP from the identity: 139 deg, 423 mm).
   ASSERT_NE(window->document()->registration(), nullptr);
-  EXPECT_FALSE(window->document()->transform().isIdentity());
+  ASSERT_TRUE(window->document()->session()->groundTruth.has_value());
+  const Eigen::Matrix4d truth = window->document()->session()->groundTruth->modelFromRobot;
+  const double rotation = rotationErrorDeg(window->document()->transform(), truth);
+  const double translation = translationError(window->document()->transform(), truth);
+  std::printf("[ figures  ] workbench registration against ground truth: %.3f deg, %.2f mm\n",
+              rotation, translation * 1e3);
+  EXPECT_LT(rotation, 6.0);
+  EXPECT_LT(translation, 0.005);  // m
   EXPECT_EQ(window->view()->shownPoints(), window->document()->modelCloud().size());
 }
 
