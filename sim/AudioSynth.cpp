@@ -255,6 +255,62 @@ std::vector<float> AudioSynth::toolSound(ToolSound kind, double gainDb, std::uin
   return {};
 }
 
+std::vector<float> AudioSynth::shortClick(double seconds, double gainDb, std::uint64_t seed) const {
+  Random rng(seed);
+  const double rate = params_.sampleRate;
+  const double level = params_.toolLevel * std::pow(10.0, gainDb / 20.0);
+  const double length = std::max(seconds, 0.0025);
+  const double fade = 0.002;
+  struct Mode {
+    double hz, amplitude, phase;
+  };
+  std::array<Mode, 3> modes{{{rng.uniform(1800, 2600), 0.5, rng.uniform()},
+                             {rng.uniform(3500, 4500), 0.4, rng.uniform()},
+                             {rng.uniform(6000, 8000), 0.3, rng.uniform()}}};
+  // Unit RMS overall: white (variance 1) plus the modes' powers (each amplitude^2, unit-RMS sines).
+  double power = 1.0;
+  for (const auto& m : modes) power += m.amplitude * m.amplitude;
+  const double norm = 1.0 / std::sqrt(power);
+  std::vector<float> out(static_cast<std::size_t>(std::ceil(length * rate)));
+  for (std::size_t n = 0; n < out.size(); ++n) {
+    const double t = static_cast<double>(n) / rate;
+    const double w = white(rng);
+    double v = w + 1.5 * std::exp(-t / 0.0005) * w;  // the snap itself
+    for (auto& m : modes) {
+      advance(m.phase, m.hz / rate);
+      v += m.amplitude * unitSine(m.phase);
+    }
+    const double taper = t < length - fade ? 1.0 : 0.5 + 0.5 * std::cos(M_PI * (t - (length - fade)) / fade);
+    out[n] = static_cast<float>(level * norm * taper * v);
+  }
+  return out;
+}
+
+std::vector<float> AudioSynth::handlingSound(double gainDb, std::uint64_t seed) const {
+  Random rng(seed);
+  const double rate = params_.sampleRate;
+  const double level = params_.toolLevel * std::pow(10.0, gainDb / 20.0);
+  const double thumpHz = rng.uniform(80.0, 200.0), thumpDecay = rng.uniform(0.008, 0.015);
+  const double rustle = rng.uniform(0.06, 0.15);
+  const double rustleDelay = rng.uniform(0.0, 0.02);
+  const double skinHz = rng.uniform(600.0, 1500.0);
+  BandPass skin(skinHz, 1.0, rate), skin2(skinHz, 1.0, rate);  // fourth order: steep skirts
+  OnePoleLowPass flutter(30.0, rate);  // the rustle's slow irregularity
+  double phase = rng.uniform();
+  const double length = rustleDelay + rustle + 0.01;
+  std::vector<float> out(static_cast<std::size_t>(std::ceil(length * rate)));
+  for (std::size_t n = 0; n < out.size(); ++n) {
+    const double t = static_cast<double>(n) / rate;
+    advance(phase, thumpHz / rate);
+    double v = std::exp(-t / thumpDecay) * unitSine(phase);
+    const double body = ramped(t, rustleDelay, rustleDelay + rustle, 0.01) *
+                        std::clamp(1.0 + 0.6 * flutter.normalised(white(rng)), 0.0, 2.5);
+    v += 0.7 * body * skin2.normalised(skin.normalised(white(rng)));
+    out[n] = static_cast<float>(level * v);
+  }
+  return out;
+}
+
 void AudioSynth::addBackground(std::vector<float>& out, std::uint64_t seed,
                                const std::function<void(double)>& progress) const {
   const double rate = params_.sampleRate;

@@ -69,6 +69,17 @@ class AudioSynth {
   // One tool sound on its own (sample 0 = its start), as render() mixes it in.
   std::vector<float> toolSound(ToolSound kind, double gainDb, std::uint64_t seed) const;
 
+  // A short switch click that lasts `seconds` (a flashlight's, 5 to 100 ms): a sub-millisecond
+  // snap, then broadband noise and three body modes at full level until 2 ms before the end,
+  // faded out with a raised cosine over those 2 ms; nothing after. RMS toolLevel at 0 dB while it
+  // sounds. For measuring the detector at the edge of the paper's n = 5 frames.
+  std::vector<float> shortClick(double seconds, double gainDb, std::uint64_t seed) const;
+  // What a hand squeezing a tool sounds like when nothing actuates: the pad's thump (a damped
+  // 80-200 Hz tone, ~30 ms) and the skin's rustle on the housing (band noise around 0.6-1.5 kHz,
+  // Q ~1, 60-150 ms). Both stay below ~3 kHz, so they raise at most a few tens of the 256
+  // bands. RMS toolLevel at 0 dB at its loudest.
+  std::vector<float> handlingSound(double gainDb, std::uint64_t seed) const;
+
   const AudioSynthParams& params() const { return params_; }
 
  private:
