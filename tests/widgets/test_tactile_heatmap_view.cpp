@@ -3,13 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <QTest>
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "SimulatedDrill.h"
 #include "WidgetTestSupport.h"
+#include "model/ColorMap.h"
 #include "model/Error.h"
 #include "widgets/TactileHeatmapView.h"
 #include "widgets/TimelineView.h"
@@ -154,20 +155,70 @@ TEST_F(HeatmapTest, ArraysSitInARowOrTwoByTwoAsSpaceAllows) {
   }
 }
 
-TEST_F(HeatmapTest, SetFrameIsCheap) {
+// The cursor swept through the shown trial (100 times, background to the end of actuation), as
+// the timeline drives the view: at each time the view holds the session's tactile sample nearest
+// that time (found here by brute force over the recorded times), paints each cell in the raw
+// colour map at that sample's reading (a fixed range, so the colour follows from the reading
+// alone), and frames exactly the arrays whose detected touch has happened by then. (What this
+// costs per cursor move is in bench/bench_widgets.)
+TEST_F(HeatmapTest, SetFrameShowsTheNearestSampleAtEachCursorTime) {
   const auto& d = simulatedDrill();
-  const Trial& t = d.session.trials[testing::kShownTrial];
+  const Session& s = d.session;
+  const Trial& t = s.trials[testing::kShownTrial];
+  const TrialDetection& td = d.result.trials[testing::kShownTrial];
+  const double from = t.localizeStart - 0.5, to = t.actuateEnd;
+  view->setMode(TactileHeatmapView::Mode::Raw);
+  // A fixed range: the readings of the sweep's window, a little widened.
+  double lo = 1e30, hi = -1e30;
+  for (std::size_t k = 0; k < s.tactile.times.size(); ++k)
+    if (s.tactile.times[k] >= from - 0.1 && s.tactile.times[k] <= to + 0.1)
+      for (int c = 0; c < s.tactile.totalCells; ++c) {
+        const double v = s.tactile.values[k * static_cast<std::size_t>(s.tactile.totalCells) +
+                                          static_cast<std::size_t>(c)];
+        lo = std::min(lo, v - 1);
+        hi = std::max(hi, v + 1);
+      }
+  ASSERT_LT(lo, hi);
+  view->setRawRange(lo, hi);
+  const ColorMap map = ColorMap::byName(view->rawColorMap());
   const int n = 100;
-  const auto t0 = std::chrono::steady_clock::now();
+  int framed = 0, unframed = 0;
   for (int i = 0; i < n; ++i) {
-    view->setFrame(frameAt(t.localizeStart + (t.actuateEnd - t.localizeStart) * i / n));
+    const double time = from + (to - from) * i / (n - 1);
+    view->setFrame(frameAt(time));
     view->repaint();
+    const TactileFrame& f = view->frame();
+    ASSERT_TRUE(f.hasSample);
+    std::size_t nearest = 0;
+    for (std::size_t k = 1; k < s.tactile.times.size(); ++k)
+      if (std::abs(s.tactile.times[k] - time) < std::abs(s.tactile.times[nearest] - time))
+        nearest = k;
+    ASSERT_EQ(f.sample, nearest) << "at t = " << time;
+    EXPECT_DOUBLE_EQ(f.time, time);
+    const QImage img = grabImage(*view);
+    for (std::size_t a = 0; a < s.arrays.size(); ++a) {
+      const int offset = s.columnOffset(static_cast<int>(a));
+      for (int c = 0; c < s.arrays[a].cellCount(); ++c) {
+        const float v = s.tactile.values[nearest * static_cast<std::size_t>(s.tactile.totalCells) +
+                                         static_cast<std::size_t>(offset + c)];
+        ASSERT_EQ(f.arrays[a].raw[static_cast<std::size_t>(c)], v) << s.arrays[a].name << " cell " << c;
+        const Rgb want = map.at((v - lo) / (hi - lo));
+        const QPointF p = view->cellRect(int(a), c).center();
+        const QColor got = pixelAt(img, p.x(), p.y());
+        ASSERT_EQ(got, QColor(want[0], want[1], want[2]))
+            << s.arrays[a].name << " cell " << c << " at t = " << time << ": " << describe(got);
+      }
+      const double touch = td.touches[a].time;
+      const bool touched = td.touches[a].touched && touch <= time;
+      const QRectF g = view->arrayRect(int(a));
+      const bool shown = pixelAt(img, g.left() - 3, g.center().y()) == TactileHeatmapView::touchColor();
+      EXPECT_EQ(shown, touched) << s.arrays[a].name << " at t = " << time << " (touch at " << touch << ")";
+      (touched ? framed : unframed) += 1;
+    }
   }
-  const double per =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
-  std::printf("[ figures  ] heatmap: tactileFrameAt + setFrame + repaint at 900x300: %.2f ms\n",
-              per * 1e3);
-  EXPECT_LT(per, 0.05);
+  // The sweep saw both: arrays before their touch and after it.
+  EXPECT_GT(framed, 0);
+  EXPECT_GT(unframed, 0);
 }
 
 TEST(HeatmapEmpty, PaintsWithoutAFrame) {

@@ -5,7 +5,6 @@
 #include <QSignalSpy>
 #include <QTest>
 #include <QWheelEvent>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,10 +27,6 @@ using testing::simulatedDrill;
 TrialTimeline timelineOf(std::size_t trial, bool whole = false) {
   const auto& d = simulatedDrill();
   return buildTrialTimeline(d.session, *d.detector, d.params, d.result, trial, whole);
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 class TimelineViewTest : public ::testing::Test {
@@ -238,28 +233,47 @@ TEST_F(TimelineViewTest, ColourMapAndDbRangeAreSettable) {
   EXPECT_EQ(view->dbRange(), std::make_pair(lo, hi));
 }
 
-TEST_F(TimelineViewTest, WholeSessionPaintsCheaplyAndCursorMovesCostABlit) {
-  auto t0 = std::chrono::steady_clock::now();
+// The whole session at once, then 50 cursor moves as the user drags (each repaint reuses the
+// cached painting and draws the cursor over it): the timeline spans every trial, and after each
+// move the cursor is in its new column, the old column shows the painting again (no stale
+// cursor), and nothing else changed. (What this costs is in bench/bench_widgets.)
+TEST_F(TimelineViewTest, WholeSessionCursorMovesRedrawOnlyTheCursor) {
+  const auto& d = simulatedDrill();
   view->setTimeline(timelineOf(testing::kShownTrial, true));
-  const double build = secondsSince(t0);
-  t0 = std::chrono::steady_clock::now();
-  const QImage img = view->renderToImage(QSize(1200, 400));
-  const double full = secondsSince(t0);
-  view->repaint();  // fills the cache
-  t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(view->timeline().trials.size(), d.session.trials.size());
+  EXPECT_LE(view->timeline().t0, d.session.trials.front().localizeStart);
+  EXPECT_GE(view->timeline().t1, d.session.trials.back().actuateEnd);
+  const QRectF spec = view->spectrogramRect();
+  const double y = spec.center().y();
+  // The picture to compare with: the cursor parked at the start (its column x0 is left out).
+  view->setCursorTime(view->timeline().t0);
+  const QImage base = grabImage(*view);
+  const int x0 = static_cast<int>(std::floor(view->xAtTime(view->timeline().t0)));
+  EXPECT_TRUE(view->renderToImage(QSize(1200, 400))
+                  .save(testing::screenshotPath("timeline-whole-session.png")));
   const int moves = 50;
-  for (int i = 0; i < moves; ++i) {
-    view->setCursorTime(view->timeline().t0 + i * 0.5);
+  int previous = -1;
+  for (int i = 1; i <= moves; ++i) {
+    const double t = view->timeline().t0 + i * 0.5;
+    view->setCursorTime(t);
     view->repaint();
+    const QImage img = grabImage(*view);
+    const int x = static_cast<int>(std::floor(view->xAtTime(t)));
+    ASSERT_GT(x, spec.left());
+    ASSERT_LT(x, spec.right());
+    EXPECT_EQ(pixelAt(img, x, y), TimelineView::cursorColor()) << "move " << i << " x " << x;
+    if (previous >= 0 && std::abs(previous - x) > 2 && std::abs(previous - x0) > 2) {
+      EXPECT_EQ(pixelAt(img, previous, y), pixelAt(base, previous, y))
+          << "move " << i << ": the cursor's old column " << previous;
+    }
+    // Away from the cursor (and its label) the picture is the one without it.
+    int changed = 0;
+    for (int px = int(spec.left()) + 1; px < int(spec.right()); px += 7)
+      if (std::abs(px - x) > 60 && std::abs(px - x0) > 60 && pixelAt(img, px, y) != pixelAt(base, px, y))
+        ++changed;
+    EXPECT_EQ(changed, 0) << "move " << i;
+    previous = x;
   }
-  const double perMove = secondsSince(t0) / moves;
-  std::printf(
-      "[ figures  ] whole session (%zu trials): setTimeline %.1f ms, full paint 1200x400 "
-      "%.1f ms, cursor move repaint %.2f ms\n",
-      view->timeline().trials.size(), build * 1e3, full * 1e3, perMove * 1e3);
-  EXPECT_TRUE(img.save(testing::screenshotPath("timeline-whole-session.png")));
-  EXPECT_LT(full, 0.5);
-  EXPECT_LT(perMove, 0.05);
 }
 
 TEST(TimelineViewEmpty, PaintsWithoutATimeline) {
@@ -272,61 +286,6 @@ TEST(TimelineViewEmpty, PaintsWithoutATimeline) {
   QTest::mouseClick(&view, Qt::LeftButton, Qt::NoModifier, QPoint(100, 100));
   EXPECT_TRUE(moved.isEmpty());
   EXPECT_FALSE(view.hasTimeline());
-}
-
-}  // namespace
-}  // namespace actuate
-
-namespace actuate {
-namespace {
-
-// Timings on a long session (not run by default; --gtest_also_run_disabled_tests):
-// ACTUATE_TIMING_TRIALS trials (default 450, about 50 minutes) of the drill.
-TEST(TimelineViewTimings, DISABLED_LongSession) {
-  testing::ensureApplication();
-  const char* env = std::getenv("ACTUATE_TIMING_TRIALS");
-  SimulatorParams sim;
-  sim.trials = env ? std::atoi(env) : 450;
-  sim.seed = 1;
-  auto t0 = std::chrono::steady_clock::now();
-  const Session session = simulateSession(builtinToolModel("drill"), sim);
-  const double simulate = secondsSince(t0);
-  DetectionParams params;
-  EventDetector detector(session);
-  t0 = std::chrono::steady_clock::now();
-  const DetectionResult result = detector.detect(params);
-  const double detect = secondsSince(t0);
-  t0 = std::chrono::steady_clock::now();
-  const TrialTimeline whole = buildTrialTimeline(session, detector, params, result, 0, true);
-  const double buildWhole = secondsSince(t0);
-  t0 = std::chrono::steady_clock::now();
-  const int n = 20;
-  for (int i = 0; i < n; ++i)
-    buildTrialTimeline(session, detector, params, result,
-                       static_cast<std::size_t>(i) % session.trials.size());
-  const double buildTrial = secondsSince(t0) / n;
-  TimelineView view;
-  view.resize(1200, 400);
-  t0 = std::chrono::steady_clock::now();
-  view.setTimeline(whole);
-  const double set = secondsSince(t0);
-  const QImage img = view.renderToImage(QSize(1200, 400));
-  t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < 5; ++i) view.renderToImage(QSize(1200, 400));
-  const double paint = secondsSince(t0) / 5;
-  view.setViewRange(600, 660);
-  t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < 5; ++i) view.renderToImage(QSize(1200, 400));
-  const double paintZoomed = secondsSince(t0) / 5;
-  std::printf(
-      "[ figures  ] %d trials, %.0f s of audio (%zu frames): simulate %.1f s, detect %.2f s\n",
-      sim.trials, session.duration(), detector.spectrogram().frames, simulate, detect);
-  std::printf(
-      "[ figures  ] whole-session timeline %.1f ms (%zu columns of %zu frames), one trial's "
-      "%.2f ms; setTimeline %.1f ms, paint 1200x400 %.1f ms whole, %.1f ms zoomed to 60 s\n",
-      buildWhole * 1e3, whole.spectrogram.columns, whole.spectrogram.framesPerColumn,
-      buildTrial * 1e3, set * 1e3, paint * 1e3, paintZoomed * 1e3);
-  EXPECT_TRUE(img.save(testing::screenshotPath("timeline-long-session.png")));
 }
 
 }  // namespace
