@@ -1,1 +1,7 @@
 actuate_add_gtest(test_detect SOURCES test_spectrogram.cpp test_detector.cpp test_simulated_detection.cpp LIBS actuate_sim)
+# Recorded sounds (Debian's sound-theme-freedesktop) mixed by tests/data/write_sound_session.py,
+# run under Debian's python (numpy) with sox; the test skips where any of them is missing.
+actuate_add_gtest(test_recorded_sounds SOURCES test_recorded_sounds.cpp LIBS actuate_io)
+target_compile_definitions(test_recorded_sounds PRIVATE
+  ACTUATE_PYTHON="/usr/bin/python3"
+  ACTUATE_SOUNDS_DIR="/usr/share/sounds/freedesktop/stereo")
