@@ -312,17 +312,36 @@ actuate_add_snapshot_test(NAME reject-point-size FIXTURE drill BASELINE drill-is
 actuate_add_snapshot_test(NAME reject-no-events FIXTURE drill BASELINE drill-iso WILL_FAIL
   ARGS ${drill} --view iso --layers model,functional,scalarbar,legend)
 
-# The whole workbench window on the demo (actuate --demo --screenshot), against its baseline with
-# a loose threshold: fonts and widget styles may move a pixel; the layout and the scene may not.
+# The whole workbench window on the demo (actuate --demo --screenshot), against its baseline.
+# What varied between runs, and how it is pinned (docs/testing.md, "The workbench window"):
+# - the status bar's "Register (SAC-IA + ICP) done in 3.05 s: ..." (the registration's wall
+#   clock; the only pixels that differed between runs): masked from "done in" to the right edge
+#   of the status bar, since a longer time moves the rest of the line;
+# - what earlier runs left in the settings and cache folders (the demo session is simulated once
+#   into the cache and reused while it reads, so a stale one would outlive a simulator change;
+#   the window's geometry and state are restored from the settings): both are emptied first.
+# Measured so (1600x1000, this mask): five runs are pixel-identical to each other and to the
+# baseline (mean and worst tile 1.00000). One character of a dock label changed ("ground truth"
+# to "ground-truth" in the session summary) gives a worst tile of 0.798 (mean 0.99999); the
+# density in inferno instead of viridis a mean of 0.984 and a worst tile of 0.090. The defaults'
+# tile threshold, 0.90, sits between 1.0 and 0.80 with 0.1 on either side (docs/testing.md: a
+# render that only differs by noise of 1 grey level or half a pixel stays above 0.93); the mean,
+# 0.99, between 1.0 and the colour map's 0.984.
 if(ACTUATE_SNAPSHOT_CAN_RENDER AND TARGET actuate)
   set(out ${ACTUATE_SNAPSHOT_OUTPUT_DIR}/main-window-demo.png)
+  set(config ${CMAKE_CURRENT_BINARY_DIR}/gui-config)
+  set(cache ${CMAKE_CURRENT_BINARY_DIR}/gui-cache)
+  add_test(NAME snapshot.main-window-demo.fresh COMMAND ${CMAKE_COMMAND} -E rm -rf ${config} ${cache})
+  set_tests_properties(snapshot.main-window-demo.fresh PROPERTIES LABELS "snapshot;gui;xvfb"
+    FIXTURES_SETUP main-window-fresh)
   add_test(NAME snapshot.main-window-demo COMMAND $<TARGET_FILE:snapshot_check>
     --name main-window-demo --baseline ${ACTUATE_SNAPSHOT_BASELINE_DIR}/main-window-demo.png
-    --output ${out} --threshold 0.90 --tile-threshold 0.30
+    --output ${out} --threshold 0.99 --tile-threshold 0.90 --mask 208,972,1392,28
     -- $<TARGET_FILE:actuate> --demo --size 1600x1000 --screenshot ${out})
   set_tests_properties(snapshot.main-window-demo PROPERTIES LABELS "snapshot;gui;xvfb" TIMEOUT 300
     RUN_SERIAL TRUE  # a Qt process: see tests/gui/CMakeLists.txt
-    ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/gui-config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/gui-cache")
+    FIXTURES_REQUIRED main-window-fresh
+    ENVIRONMENT "XDG_CONFIG_HOME=${config};XDG_CACHE_HOME=${cache}")
   file(APPEND ${ACTUATE_SNAPSHOT_MANIFEST}
     "main-window-demo\t${out}\t${ACTUATE_SNAPSHOT_BASELINE_DIR}/main-window-demo.png\n")
 endif()

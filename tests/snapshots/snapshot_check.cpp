@@ -2,7 +2,12 @@
 // committed baseline (docs/testing.md).
 //
 //   snapshot_check --name NAME --baseline BASELINE.png --output OUTPUT.png --threshold MEAN_SSIM
-//                  [--tile-threshold MIN_TILE_SSIM] [--expect-mismatch] -- COMMAND ARGS...
+//                  [--tile-threshold MIN_TILE_SSIM] [--mask X,Y,W,H]... [--expect-mismatch]
+//                  -- COMMAND ARGS...
+//
+// --mask leaves a rectangle out of the comparison (both images are painted black there first):
+// for a region whose content varies by design between runs of the same scene, such as an
+// elapsed time in a status bar. Keep masks small: what is masked is not tested.
 //
 // Exit status: 0 when the output matches the baseline (with --expect-mismatch: when it does not);
 // 1 when the command fails, the baseline is missing, or the images differ; 2 for bad usage.
@@ -40,7 +45,7 @@ constexpr int kUsage = 2;
 const char* const kUsageText =
     "usage: snapshot_check --name NAME --baseline BASELINE.png --output OUTPUT.png\n"
     "                      --threshold MEAN_SSIM [--tile-threshold MIN_TILE_SSIM (0.90)]\n"
-    "                      [--expect-mismatch] -- COMMAND ARGS...\n"
+    "                      [--mask X,Y,W,H]... [--expect-mismatch] -- COMMAND ARGS...\n"
     "Runs COMMAND, which must write OUTPUT.png, and compares it with BASELINE.png by SSIM.\n";
 
 struct Options {
@@ -49,6 +54,7 @@ struct Options {
   SsimThresholds thresholds;
   bool haveThreshold = false;
   bool expectMismatch = false;
+  std::vector<cv::Rect> masks;
   std::vector<std::string> command;
 };
 
@@ -64,6 +70,24 @@ double parseSsim(const std::string& flag, const std::string& text) {
   if (text.empty() || *end != '\0' || errno != 0 || !(v > 0.0 && v <= 1.0))
     usageError(flag + ": expected an SSIM in (0, 1], got '" + text + "'");
   return v;
+}
+
+// "X,Y,W,H": non-negative integers, W and H at least 1.
+cv::Rect parseRect(const std::string& flag, const std::string& text) {
+  int v[4] = {0, 0, 0, 0};
+  const char* p = text.c_str();
+  for (int k = 0; k < 4; ++k) {
+    char* end = nullptr;
+    errno = 0;
+    const long n = std::strtol(p, &end, 10);
+    const char want = k < 3 ? ',' : '\0';
+    if (end == p || *end != want || errno != 0 || n < 0 || n > 1000000)
+      usageError(flag + ": expected X,Y,W,H in pixels, got '" + text + "'");
+    v[k] = static_cast<int>(n);
+    p = end + (k < 3 ? 1 : 0);
+  }
+  if (v[2] < 1 || v[3] < 1) usageError(flag + ": width and height must be at least 1, got '" + text + "'");
+  return {v[0], v[1], v[2], v[3]};
 }
 
 Options parse(int argc, char** argv) {
@@ -89,6 +113,8 @@ Options parse(int argc, char** argv) {
       o.haveThreshold = true;
     } else if (a == "--tile-threshold") {
       o.thresholds.tile = parseSsim(a, value(a));
+    } else if (a == "--mask") {
+      o.masks.push_back(parseRect(a, value(a)));
     } else if (a == "--expect-mismatch") {
       o.expectMismatch = true;
     } else if (a == "--help" || a == "-h") {
@@ -193,6 +219,9 @@ int main(int argc, char** argv) {
   for (const auto& stale : {o.output, diff, marker}) fs::remove(stale, ec);
 
   std::printf("snapshot %s: %s\n", tag, commandLine(o.command).c_str());
+  for (const cv::Rect& m : o.masks)
+    std::printf("  masked (not compared): x %d..%d, y %d..%d\n", m.x, m.x + m.width - 1, m.y,
+                m.y + m.height - 1);
   if (const auto failure = run(o.command)) {
     std::printf("snapshot %s: FAILED: %s\n  command: %s\n", tag, failure->c_str(),
                 commandLine(o.command).c_str());
@@ -222,7 +251,15 @@ int main(int argc, char** argv) {
 
   ImageComparison c;
   try {
-    c = actuate::snapshot::compareImageFiles(o.baseline, o.output);
+    if (o.masks.empty()) {
+      c = actuate::snapshot::compareImageFiles(o.baseline, o.output);
+    } else {
+      cv::Mat baseline = actuate::snapshot::readImage(o.baseline);
+      cv::Mat output = actuate::snapshot::readImage(o.output);
+      for (cv::Mat* image : {&baseline, &output})
+        for (const cv::Rect& m : o.masks) (*image)(m & cv::Rect(0, 0, image->cols, image->rows)).setTo(0);
+      c = actuate::snapshot::compareImages(baseline, output);
+    }
   } catch (const ImageFileError& e) {
     std::printf("snapshot %s: FAILED: %s\n", tag, e.what());
     return kFail;

@@ -171,6 +171,34 @@ TEST(SnapshotCheck, SmallLocalChangeFailsOnTheTile) {
   EXPECT_FALSE(contains(run.text, "(threshold 0.97)  BELOW")) << run.text;
 }
 
+// --mask leaves a rectangle out: the same 40x40 change passes when it is masked, fails when the
+// mask lies beside it (off by its own width), and a bad rectangle is bad usage.
+TEST(SnapshotCheck, MaskedRegionIsNotCompared) {
+  Case t;
+  SyntheticScene large = scene();
+  large.size = {1600, 1200};
+  const cv::Mat image = drawSyntheticScene(large);
+  cv::Mat changed = image.clone();
+  cv::rectangle(changed, cv::Rect(700, 900, 40, 40), cv::Scalar(40, 40, 220), cv::FILLED);
+  writeImage(t.baseline, image);
+  writeImage(t.rendered, changed);
+  CheckRun run = snapshotCheck(t.folder, t.args({}, {"--mask", "700,900,40,40"}));
+  EXPECT_EQ(run.exitCode, 0) << run.text;
+  EXPECT_TRUE(contains(run.text, "masked (not compared): x 700..739, y 900..939")) << run.text;
+  EXPECT_TRUE(contains(run.text, "snapshot scene: pass")) << run.text;
+  run = snapshotCheck(t.folder, t.args({}, {"--mask", "740,900,40,40"}));
+  EXPECT_EQ(run.exitCode, 1) << run.text;
+  EXPECT_TRUE(contains(run.text, "(tile threshold 0.90)  BELOW")) << run.text;
+  // Two masks, one beyond the image's edge (clipped): the change is masked by the first.
+  run = snapshotCheck(t.folder, t.args({}, {"--mask", "1590,1190,50,50", "--mask", "690,890,60,60"}));
+  EXPECT_EQ(run.exitCode, 0) << run.text;
+  for (const char* bad : {"700,900,40", "700,900,0,40", "-1,900,40,40", "a,b,c,d", "1,2,3,4,5"}) {
+    run = snapshotCheck(t.folder, t.args({}, {"--mask", bad}));
+    EXPECT_EQ(run.exitCode, 2) << bad << "\n" << run.text;
+    EXPECT_TRUE(contains(run.text, "--mask: ")) << run.text;
+  }
+}
+
 TEST(SnapshotCheck, SizeMismatchFailsWithBothSizes) {
   Case t;
   SyntheticScene small = scene();
