@@ -27,6 +27,15 @@ if(ACTUATE_BUILD_GUI)
   vtk_module_autoinit(TARGETS bench_render MODULES ${ACTUATE_SCENE_VTK})
 endif()
 
+# bench_widgets: the timeline's and the tactile heatmap's paint and cursor-move times, on the
+# widget tests' session and a long one (Qt's offscreen platform: no X needed).
+if(ACTUATE_BUILD_GUI)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+  add_executable(bench_widgets bench_widgets.cpp)
+  target_link_libraries(bench_widgets PRIVATE actuate_widgets actuate_sim Qt5::Test benchmark::benchmark
+    actuate_warnings)
+endif()
+
 # bench_workbench: the workbench's response times on a long session (needs X: xvfb-run).
 if(ACTUATE_BUILD_GUI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
