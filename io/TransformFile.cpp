@@ -40,6 +40,8 @@ std::string transformRecordToJson(const TransformRecord& record) {
   j["icp_starts"] = ifRan(icpRan, r.candidates);
   j["icp_iterations"] = ifRan(icpRan, r.icpIterations);
   j["converged"] = ifRan(icpRan, r.converged);
+  j["iteration_cap_hit"] = ifRan(icpRan, r.iterationCapHit);
+  j["icp_no_correspondences"] = ifRan(icpRan, r.icpNoCorrespondences);
   j["correction_refused"] = ifRan(icpRan, r.correctionRefused);
   j["seconds"] = r.seconds;
   // What ran, which differs from params.method when a seed skips SAC-IA.

@@ -5,10 +5,11 @@
 // transform (row-major) that maps source points (the event cloud, robot frame) into the target's
 // (model) frame, beside the registration's report: fitness, inlier_rmse, inlier_fraction,
 // sac_iterations, sac_hypotheses, sac_candidates, sac_error, icp_starts, icp_iterations,
-// converged, correction_refused, seconds, method, made_by, initial_from, initial, message,
-// params (and inputs). Only what ran has figures: the sac_* keys are null unless SAC-IA ran
-// (method "sac-ia+icp"), and the ICP ones (icp_starts, icp_iterations, converged,
-// correction_refused) are null for a transform used as it is (method "stored").
+// converged, iteration_cap_hit, icp_no_correspondences, correction_refused, seconds, method,
+// made_by, initial_from, initial, message, params (and inputs). Only what ran has figures: the
+// sac_* keys are null unless SAC-IA ran (method "sac-ia+icp"), and the ICP ones (icp_starts,
+// icp_iterations, converged, iteration_cap_hit, icp_no_correspondences, correction_refused) are
+// null for a transform used as it is (method "stored").
 // Readers need only "matrix"; the other keys are for people and scripts.
 //
 // pairs CSV: header source_x,source_y,source_z,target_x,target_y,target_z, one row per point

@@ -18,6 +18,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -72,7 +73,10 @@ Eigen::Vector3f centroidOf(const Cloud& cloud) {
 // each normal its sign where known; otherwise it points away from the cloud's centroid, which
 // is outward for a patch wrapped around part of a tool (PCL's default, towards the frame's
 // origin, differs between the robot frame and the model frame).
-void estimateNormals(Cloud::Ptr cloud, double radius, const Cloud* outward = nullptr) {
+// `hasNormal` (if given) says for each point whether it had a normal: with fewer than three
+// points (itself included) within `radius` there is no plane, and the normal is set to zero.
+void estimateNormals(Cloud::Ptr cloud, double radius, const Cloud* outward = nullptr,
+                     std::vector<bool>* hasNormal = nullptr) {
   pcl::NormalEstimation<pcl::PointNormal, pcl::PointNormal> ne;
   ne.setInputCloud(cloud);
   ne.setSearchMethod(SearchTree::Ptr(new SearchTree));
@@ -80,11 +84,15 @@ void estimateNormals(Cloud::Ptr cloud, double radius, const Cloud* outward = nul
   Cloud normals;
   ne.compute(normals);
   const Eigen::Vector3f centre = centroidOf(*cloud);
+  if (hasNormal) hasNormal->assign(cloud->size(), true);
   for (std::size_t i = 0; i < cloud->size(); ++i) {
     auto& p = (*cloud)[i];
     Eigen::Vector3f n = normals[i].getNormalVector3fMap();
-    // Too few neighbours for a plane: a zero normal keeps FPFH finite; the point still matches.
-    if (!n.allFinite()) n.setZero();
+    // Too few neighbours for a plane: a zero normal keeps FPFH finite.
+    if (!n.allFinite()) {
+      n.setZero();
+      if (hasNormal) (*hasNormal)[i] = false;
+    }
     const Eigen::Vector3f away =
         outward ? Eigen::Vector3f((*outward)[i].getNormalVector3fMap()) : Eigen::Vector3f(p.getVector3fMap() - centre);
     if (n.dot(away) < 0) n = -n;
@@ -136,6 +144,18 @@ double tiltDeg(const Eigen::Matrix4d& t) {
 class CountingIcp : public pcl::IterativeClosestPoint<pcl::PointNormal, pcl::PointNormal> {
  public:
   int iterations() const { return nr_iterations_; }
+  // Whether the last iteration's change (transformation_, the last increment) was within the
+  // transformation epsilon, as DefaultConvergenceCriteria tests it. PCL tests the iteration cap
+  // first, so a run that converges on its last allowed iteration reports the cap only.
+  bool lastChangeWithinEpsilon() const {
+    const double cosAngle =
+        0.5 * (transformation_(0, 0) + transformation_(1, 1) + transformation_(2, 2) - 1);
+    const double translation2 = transformation_.topRightCorner<3, 1>().squaredNorm();
+    const double rotationThreshold = transformation_rotation_epsilon_ > 0
+                                         ? transformation_rotation_epsilon_
+                                         : 1.0 - transformation_epsilon_;
+    return cosAngle >= rotationThreshold && translation2 <= transformation_epsilon_;
+  }
 };
 
 // A linearised point-to-plane step, as PCL's TransformationEstimationPointToPlaneLLS takes it,
@@ -215,11 +235,33 @@ struct Hypothesis {
   double error = 0;
 };
 
+// What ICP made of one start: the transform after every stage (exactly rigid, so that what is
+// ranked is what is returned) and how the final stage stopped.
 struct Refined {
   Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();
   int iterations = 0;
   bool converged = false;
+  bool capHit = false;
+  bool noCorrespondences = false;
 };
+
+// A draw is (nearly) collinear when the second singular value of its centred points is below
+// this share of the first: for three points, the third lies within about a tenth of the
+// longest side from the line through the others.
+constexpr double kCollinearRatio = 0.1;
+
+// A length for a message, in millimetres ("25 mm", "0.001 mm").
+std::string millimetres(double metres) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g mm", metres * 1000);
+  return text;
+}
+
+bool nearlyCollinear(const Eigen::Matrix3Xd& m) {
+  const Eigen::Matrix3Xd centred = m.colwise() - m.rowwise().mean();
+  const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues();
+  return !(s(1) >= kCollinearRatio * s(0)) || !(s(0) > 0);
+}
 
 }  // namespace
 
@@ -245,6 +287,7 @@ struct Registration::Internals {
   Features::Ptr targetFeatures;
   pcl::KdTreeFLANN<pcl::FPFHSignature33>::Ptr featureTree;
   int featureComputations = 0;
+  std::function<void(const SacDraw&)> observer;
 
   void prepareFeatures(const RegistrationParams& params);
   // SAC-IA's error of `t`: sum over C of min(d^2 / threshold^2, 1), d the distance to the
@@ -267,6 +310,10 @@ Registration::Registration() : d_(std::make_unique<Internals>()) {}
 Registration::~Registration() = default;
 
 int Registration::targetFeatureComputations() const { return d_->featureComputations; }
+
+void Registration::setSampleObserver(std::function<void(const SacDraw&)> observer) {
+  d_->observer = std::move(observer);
+}
 
 void Registration::setTarget(const PointCloud& target) {
   checkCloud(target, "the target cloud");
@@ -339,14 +386,32 @@ std::vector<Hypothesis> Registration::Internals::sampleConsensus(
     const PointCloud& source, Cloud::Ptr src, const RegistrationParams& params,
     RegistrationResult& result, const std::function<void(double)>& report) const {
   const std::size_t n = source.size();
-  estimateNormals(src, params.normalRadius);
-  Features::Ptr srcFeatures = computeFpfh(src, params.featureRadius);
+  std::vector<bool> hasNormal;
+  estimateNormals(src, params.normalRadius, nullptr, &hasNormal);
+  // Points without a normal (too few neighbours for a plane) have no FPFH: they are never drawn,
+  // and they are left out of their neighbours' features too (a zero normal is no direction).
+  // They still count in the error that ranks hypotheses, and in ICP.
+  std::vector<std::size_t> drawable;
+  Cloud::Ptr withNormals(new Cloud);
+  for (std::size_t i = 0; i < n; ++i)
+    if (hasNormal[i]) {
+      drawable.push_back(i);
+      withNormals->push_back((*src)[i]);
+    }
+  result.sacPointsWithoutNormal = static_cast<int>(n - drawable.size());
+  if (drawable.size() < 3)
+    throw Error("SAC-IA: only " + std::to_string(drawable.size()) + " of the " + std::to_string(n) +
+                " source points have a normal (at least 3 points within the normal radius, " +
+                millimetres(params.normalRadius) +
+                "), and 3 are needed to draw from: the event cloud is too sparse for its features");
+  const int samples = std::clamp(params.sacSamples, 3, static_cast<int>(drawable.size()));
+  Features::Ptr srcFeatures = computeFpfh(withNormals, params.featureRadius);
   const int k = std::max(1, std::min<int>(params.correspondenceRandomness,
                                           static_cast<int>(targetThin->size())));
   std::vector<std::vector<int>> similar(n);
   std::vector<float> featureDistances;
-  for (std::size_t i = 0; i < n; ++i)
-    featureTree->nearestKSearch((*srcFeatures)[i], k, similar[i], featureDistances);
+  for (std::size_t j = 0; j < drawable.size(); ++j)
+    featureTree->nearestKSearch((*srcFeatures)[j], k, similar[drawable[j]], featureDistances);
   report(0.2);
 
   Random rng(params.seed);
@@ -363,28 +428,28 @@ std::vector<Hypothesis> Registration::Internals::sampleConsensus(
     return sum / static_cast<double>(probe.size());
   };
 
-  const int samples = std::clamp(params.sacSamples, 3, static_cast<int>(n));
   const double threshold = params.sacMaxCorrespondence;
   const std::size_t keep = static_cast<std::size_t>(std::max(1, params.sacCandidates));
-  double minDistance = params.minSampleDistance;
   std::vector<Hypothesis> kept;
   std::vector<std::size_t> drawn;
   Eigen::Matrix3Xd from(3, samples), to(3, samples);
+  const std::size_t m = drawable.size();
   for (int iteration = 0; iteration < params.sacIterations; ++iteration) {
     if (iteration % 200 == 0) report(0.2 + 0.5 * iteration / params.sacIterations);
-    // Samples at least minDistance apart; as in PCL, the distance halves when 3 n draws in a
-    // row find no valid sample (a small C).
+    // Samples at least minDistance apart; as in PCL, the distance halves when 3 m draws in a
+    // row find no valid sample (a small C), for this draw only.
+    double minDistance = params.minSampleDistance;
     drawn.clear();
     std::size_t misses = 0;
     while (static_cast<int>(drawn.size()) < samples) {
-      const std::size_t c = rng.index(n);
+      const std::size_t c = drawable[rng.index(m)];
       bool ok = true;
       for (std::size_t j : drawn)
         if (j == c || (source.points[j] - source.points[c]).norm() < minDistance) ok = false;
       if (ok) {
         drawn.push_back(c);
         misses = 0;
-      } else if (++misses >= 3 * n) {
+      } else if (++misses >= 3 * m) {
         minDistance *= 0.5;
         misses = 0;
       }
@@ -396,19 +461,36 @@ std::vector<Hypothesis> Registration::Internals::sampleConsensus(
       from.col(j) = source.points[c];
       to.col(j) = q.getVector3fMap().cast<double>();
     }
+    // Tells the observer (if any) how the draw ended.
+    auto observed = [&](bool scored) {
+      if (observer) observer(SacDraw{drawn, from, to, scored});
+    };
+    // Samples on a line (or matched onto one) leave the rotation about it to rounding.
+    if (nearlyCollinear(from) || nearlyCollinear(to)) {
+      ++result.sacCollinear;
+      observed(false);
+      continue;
+    }
     if (params.sacPrerejection) {
       bool consistent = true;
       for (int a = 0; a < samples && consistent; ++a)
         for (int b = a + 1; b < samples && consistent; ++b)
           consistent = std::abs((from.col(a) - from.col(b)).norm() - (to.col(a) - to.col(b)).norm()) <=
                        2.0 * threshold;
-      if (!consistent) continue;
+      if (!consistent) {
+        observed(false);
+        continue;
+      }
     }
     Hypothesis h;
     h.transform = Eigen::umeyama(from, to, false);
-    if (!h.transform.allFinite()) continue;
-    if (params.maxTiltDeg > 0 && tiltDeg(h.transform) > params.maxTiltDeg) continue;
+    if (!h.transform.allFinite() ||
+        (params.maxTiltDeg > 0 && tiltDeg(h.transform) > params.maxTiltDeg)) {
+      observed(false);
+      continue;
+    }
     ++result.sacHypotheses;
+    observed(true);
     const double bound = kept.size() < keep ? std::numeric_limits<double>::infinity() : kept.back().error;
     h.error = error(source.points, order, h.transform, threshold, bound);
     if (h.error >= bound) continue;
@@ -455,6 +537,7 @@ Refined Registration::Internals::refine(Cloud::Ptr src, const Eigen::Matrix4d& s
   Refined r;
   r.transform = start;
   Cloud aligned;
+  using Criteria = pcl::registration::DefaultConvergenceCriteria<float>;
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const double distance = stages[i];
     const bool last = i + 1 == stages.size();
@@ -465,10 +548,18 @@ Refined Registration::Internals::refine(Cloud::Ptr src, const Eigen::Matrix4d& s
     icp.setMaxCorrespondenceDistance(distance);
     icp.align(aligned, r.transform.cast<float>());
     r.iterations += icp.iterations();
-    // A stage without enough correspondences leaves the estimate as it was.
-    r.converged = icp.hasConverged();
-    if (r.converged) r.transform = icp.getFinalTransformation().cast<double>();
+    // hasConverged() is true at the iteration cap too: the criteria's state tells why it stopped.
+    const auto state = icp.getConvergeCriteria()->getConvergenceState();
+    r.capHit = state == Criteria::CONVERGENCE_CRITERIA_ITERATIONS;
+    r.converged = state == Criteria::CONVERGENCE_CRITERIA_TRANSFORM ||
+                  state == Criteria::CONVERGENCE_CRITERIA_ABS_MSE ||
+                  state == Criteria::CONVERGENCE_CRITERIA_REL_MSE ||
+                  (r.capHit && icp.lastChangeWithinEpsilon());
+    // A stage without enough correspondences leaves the estimate as the stages before left it.
+    r.noCorrespondences = state == Criteria::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES;
+    if (!r.noCorrespondences) r.transform = icp.getFinalTransformation().cast<double>();
   }
+  r.transform = rigid(r.transform);
   return r;
 }
 
@@ -541,7 +632,10 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     d_->prepareFeatures(params);
     report(0.1);
     const std::vector<Hypothesis> hypotheses = d_->sampleConsensus(source, src, params, result, report);
-    if (hypotheses.empty()) throw Error("SAC-IA found no hypothesis (is the upright prior too strict?)");
+    if (hypotheses.empty())
+      throw Error("SAC-IA found no hypothesis in " + std::to_string(params.sacIterations) + " draws (" +
+                  std::to_string(result.sacCollinear) +
+                  " on a line; the rest failed pre-rejection or the upright prior: is it too strict?)");
     // Each candidate through ICP; the lowest error after ICP wins.
     double bestError = unbounded;
     for (std::size_t i = 0; i < hypotheses.size(); ++i) {
@@ -557,10 +651,19 @@ RegistrationResult Registration::align(const PointCloud& source, const Registrat
     result.candidates = static_cast<int>(hypotheses.size());
     result.message = "SAC-IA then ICP (" + std::to_string(result.candidates) + " candidates)";
   }
+  // The transform returned is the one that was ranked: all the stages' work, also when the
+  // final stage did not converge or found no correspondences.
   result.icpIterations = best.iterations;
   result.converged = best.converged;
-  result.transform = rigid(best.converged ? best.transform : result.initial);
-  if (!best.converged) result.message += "; ICP did not converge (too few correspondences?)";
+  result.iterationCapHit = best.capHit;
+  result.icpNoCorrespondences = best.noCorrespondences;
+  result.transform = best.transform;
+  if (best.noCorrespondences)
+    result.message += "; the final ICP stage found too few correspondences within " +
+                      millimetres(params.icpMaxCorrespondence) + ": the earlier stages' transform is kept";
+  else if (!best.converged)
+    result.message += "; ICP did not converge: the final stage stopped at the iteration cap (" +
+                      std::to_string(params.icpIterations) + ")";
   report(0.95);
 
   if (seed && !withinLimits(result.transform, *seed, params)) {

@@ -20,7 +20,12 @@ struct RegistrationParams {
   double normalRadius = 0.025;       // m, normals of C (P keeps its face normals)
   double featureRadius = 0.05;       // m, FPFH support; must exceed normalRadius
   double modelVoxel = 0.005;         // m, P is thinned to this for features; 0: not thinned
-  double minSampleDistance = 0.02;   // m, between the samples SAC-IA draws from C
+  // m, between the samples SAC-IA draws from C. As in PCL, a draw that finds no point this far
+  // from the samples it has in 3 n tries (n drawable points) halves it; each draw starts again
+  // from this distance. Samples (or their matches) that lie (nearly) on a line are skipped (the
+  // rotation about that line is undetermined), as are C points with too few neighbours within
+  // normalRadius for a normal (docs/registration.md).
+  double minSampleDistance = 0.02;
   // m: a C point farther than this from P costs a hypothesis as much as any outlier (the error
   // is the squared distance over its square, truncated at 1, summed over C).
   double sacMaxCorrespondence = 0.02;
@@ -81,8 +86,18 @@ struct RegistrationResult {
   int sacHypotheses = 0;      // draws that passed pre-rejection and the upright prior and were scored
   int candidates = 0;         // hypotheses refined by ICP
   double sacError = 0;        // SAC-IA's error of the result (see sacMaxCorrespondence)
+  int sacCollinear = 0;       // draws skipped: the samples or their matches (nearly) on a line
+  int sacPointsWithoutNormal = 0;  // source points with too few neighbours for a normal: never drawn
   int icpIterations = 0;      // over all stages of the winning candidate
-  bool converged = false;     // ICP converged
+  // How the final ICP stage of the winning candidate stopped. converged: its last iteration
+  // changed the transform by less than icpTransformationEpsilon, or the mean squared error by
+  // less than icpFitnessEpsilon (relative) or 1e-12 m^2 (absolute). iterationCapHit: it ran all
+  // icpIterations (both are true when the last allowed iteration also met the epsilon).
+  // Neither: it found fewer than 3 correspondences, and the transform is what the stages before
+  // it left (icpNoCorrespondences).
+  bool converged = false;
+  bool iterationCapHit = false;
+  bool icpNoCorrespondences = false;
   bool correctionRefused = false;
   double seconds = 0;
   std::string message;        // what happened, for the user
@@ -111,6 +126,17 @@ class Registration {
                            const RegistrationParams& params);
   // How often the target's features were computed (to check the cache).
   int targetFeatureComputations() const;
+
+  // One SAC-IA draw, for tests and diagnostics: the source indices drawn, the samples and the
+  // target points they were matched to (columns), and whether the draw passed every check
+  // and was scored as a hypothesis (counted in sacHypotheses).
+  struct SacDraw {
+    std::vector<std::size_t> indices;
+    Eigen::Matrix3Xd source, target;
+    bool scored = false;
+  };
+  // Called for every draw of the following align() calls (empty: none).
+  void setSampleObserver(std::function<void(const SacDraw&)> observer);
 
  private:
   struct Internals;

@@ -228,8 +228,11 @@ void printRegistration(const TransformRecord& record, std::ostream& out) {
     return;
   }
   std::snprintf(line, sizeof line,
-                "  fitness %.3g m^2, inlier RMSE %.2f mm, inliers %.1f%%, converged %s\n",
-                r.fitness, r.inlierRmse * 1000, r.inlierFraction * 100, r.converged ? "yes" : "no");
+                "  fitness %.3g m^2, inlier RMSE %.2f mm, inliers %.1f%%, converged %s%s\n",
+                r.fitness, r.inlierRmse * 1000, r.inlierFraction * 100, r.converged ? "yes" : "no",
+                r.icpNoCorrespondences ? " (final stage: too few correspondences)"
+                : r.iterationCapHit    ? " (iteration cap hit)"
+                                       : "");
   out << line;
   if (from == "sac-ia")
     std::snprintf(line, sizeof line,

@@ -1,8 +1,9 @@
 // Registration and the density peak on simulated sessions with default parameters, against the
-// sessions' ground truth. The floors are what these seeds give (bench/eval_registration measures
-// ten seeds per tool); they are regression floors, deterministic for the seeds, and they stay
-// below 100 % where the tool's shape leaves the registration undetermined (see
-// docs/registration.md: the flashlight's roll about its barrel, the stapler's flat arm).
+// sessions' ground truth, on three fixed seeds per tool. The counts and bounds are what these
+// seeds give today (deterministic), with the margin stated at each: a count that changes, or an
+// error that grows past its bound, fails. They stay below 100 % where the tool's shape leaves the
+// registration undetermined (docs/registration.md: the flashlight's roll about its barrel, the
+// stapler's flat arm); bench/eval_registration measures ten seeds per tool.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -34,6 +35,7 @@ struct Outcome {
   std::uint64_t seed = 0;
   double autoRotation = 0, autoTranslation = 0, autoSeconds = 0;
   double seededRotation = 0, seededTranslation = 0;
+  bool autoConverged = false, autoCapHit = false, seededConverged = false, seededCapHit = false;
   DensityResult density;  // with the seeded registration
   bool autoWithin() const {
     return autoRotation <= kRotationToleranceDeg && autoTranslation <= kTranslationTolerance;
@@ -69,12 +71,16 @@ Outcome runSession(const ToolModel& tool, const PointCloud& model, std::uint64_t
   o.autoRotation = rotationErrorDeg(automatic.transform, truth);
   o.autoTranslation = translationError(automatic.transform, truth);
   o.autoSeconds = automatic.seconds;
+  o.autoConverged = automatic.converged;
+  o.autoCapHit = automatic.iterationCapHit;
   Random rng(1000 + seed);
   ManualSeed manual;
   manual.transform = perturbed(truth, 15.0, 0.03, rng);
   const RegistrationResult seeded = pipeline.registerEvents(RegistrationParams{}, manual);
   o.seededRotation = rotationErrorDeg(seeded.transform, truth);
   o.seededTranslation = translationError(seeded.transform, truth);
+  o.seededConverged = seeded.converged;
+  o.seededCapHit = seeded.iterationCapHit;
   o.density = pipeline.density(DensityParams{});
   return o;
 }
@@ -106,9 +112,11 @@ int count(const std::vector<Outcome>& outcomes, bool (Outcome::*within)() const)
 void printRegistration(const char* tool, const std::vector<Outcome>& outcomes) {
   double seconds = 0;
   for (const Outcome& o : outcomes) {
-    std::printf("[ figures  ] %s seed %llu: automatic %.2f deg %.1f mm (%.1f s), seeded %.2f deg %.1f mm\n",
+    std::printf("[ figures  ] %s seed %llu: automatic %.2f deg %.1f mm (%.1f s, converged %d, cap %d), "
+                "seeded %.2f deg %.1f mm (converged %d, cap %d)\n",
                 tool, static_cast<unsigned long long>(o.seed), o.autoRotation,
-                o.autoTranslation * 1000, o.autoSeconds, o.seededRotation, o.seededTranslation * 1000);
+                o.autoTranslation * 1000, o.autoSeconds, o.autoConverged, o.autoCapHit,
+                o.seededRotation, o.seededTranslation * 1000, o.seededConverged, o.seededCapHit);
     seconds += o.autoSeconds;
   }
   std::printf("[ figures  ] %s: automatic %d/%zu, seeded %d/%zu within 5 deg and 1 cm; automatic "
@@ -163,25 +171,41 @@ TEST(RegistrationAccuracy, DrillRegistersAndItsPeakFindsTheTrigger) {
   const PointCloud model = modelCloud(tool);
   const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2, 3});
   printRegistration("drill", outcomes);
+  // Measured: automatic and seeded 3/3 within 5 deg and 1 cm; rotation errors 2.50-3.34 deg,
+  // translation 3.4-9.5 mm (the simulated forward-kinematics error); peaks 2.2-4.1 mm from the
+  // trigger. Bounds: 4 deg, and 6 mm for the peak.
+  EXPECT_EQ(count(outcomes, &Outcome::autoWithin), 3);
   EXPECT_EQ(count(outcomes, &Outcome::seededWithin), 3);
-  EXPECT_GE(count(outcomes, &Outcome::autoWithin), 2);
   for (const Outcome& o : outcomes) {
+    EXPECT_LE(o.autoRotation, 4.0) << "seed " << o.seed;
+    EXPECT_LE(o.seededRotation, 4.0) << "seed " << o.seed;
+    EXPECT_TRUE(o.autoConverged && o.seededConverged) << "seed " << o.seed;
     const double peak = distanceTo(model, o.density.peak.index, tool.functionalPoint);
     std::printf("[ figures  ] drill seed %llu: F peak %.1f mm from the trigger (%zu A+ votes)\n",
                 static_cast<unsigned long long>(o.seed), peak * 1000, o.density.peak.votes);
-    EXPECT_LE(peak, 0.02) << "seed " << o.seed;
+    EXPECT_LE(peak, 0.006) << "seed " << o.seed;
   }
 }
 
 TEST(RegistrationAccuracy, FlashlightsHighRegionCoversTheSwitch) {
   const ToolModel tool = makeFlashlight();
   const PointCloud model = modelCloud(tool);
-  const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2});
+  const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2, 3});
   printRegistration("flashlight", outcomes);
   // The barrel is a cylinder: only the 1 cm switch button fixes the roll about its axis, so a
-  // seed's roll error mostly survives ICP (see docs/registration.md).
-  EXPECT_GE(count(outcomes, &Outcome::seededWithin), 1);
-  const double reach = SimulatorParams{}.flashlightSwitchRadius + DensityParams{}.radius;
+  // seed's roll error mostly survives ICP (see docs/registration.md). Measured: automatic 1/3
+  // (seed 1; seed 2 is rolled 15 deg, seed 3 upside down), seeded 1/3 (seed 1; seeds 2 and 3
+  // rolled 16.8 and 5.9 deg), seeded translation errors 4.3-5.7 mm. Bounds: the counts, the
+  // seeded roll 18 deg and translation 7 mm.
+  EXPECT_EQ(count(outcomes, &Outcome::autoWithin), 1);
+  EXPECT_EQ(count(outcomes, &Outcome::seededWithin), 1);
+  for (const Outcome& o : outcomes) {
+    EXPECT_LE(o.seededRotation, 18.0) << "seed " << o.seed;
+    EXPECT_LE(o.seededTranslation, 0.007) << "seed " << o.seed;
+  }
+  // Measured: the high region reaches 56.0-59.6 mm from the switch (the robot explores within
+  // 5 cm of it, and F's window is 6 cm), the peak 4.2-10.1 mm. Bounds 62 and 12 mm.
+  const double reach = 0.062, peakReach = 0.012;
   for (const Outcome& o : outcomes) {
     const DensityResult& d = o.density;
     // The high region: F within 10 % of its maximum, where the evidence suffices for the peak.
@@ -200,18 +224,21 @@ TEST(RegistrationAccuracy, FlashlightsHighRegionCoversTheSwitch) {
                 "peak %.1f mm\n",
                 static_cast<unsigned long long>(o.seed), farthest * 1000, peak * 1000);
     EXPECT_LE(farthest, reach) << "seed " << o.seed;
-    EXPECT_LE(peak, reach) << "seed " << o.seed;
+    EXPECT_LE(peak, peakReach) << "seed " << o.seed;
   }
 }
 
 TEST(RegistrationAccuracy, StaplersDensityRisesAlongTheArm) {
   const ToolModel tool = makeStapler();
   const PointCloud model = modelCloud(tool);
-  const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2});
+  const std::vector<Outcome> outcomes = runSessions(tool, model, {1, 2, 3});
   printRegistration("stapler", outcomes);
   // The palm only touches the arm's flat top: nothing fixes where along it C lies, nor which way
-  // round; a seed's slide mostly survives ICP (see docs/registration.md).
-  EXPECT_GE(count(outcomes, &Outcome::seededWithin), 1);
+  // round; a seed's slide mostly survives ICP (see docs/registration.md). Measured: automatic
+  // 0/3 (seed 1 slid 27 mm, seeds 2 and 3 turned 178 deg), seeded 1/3 (seed 2: 3.2 deg 2.5 mm;
+  // seed 3 6.0 deg, seed 1 88 deg). The counts are asserted as they are.
+  EXPECT_EQ(count(outcomes, &Outcome::autoWithin), 0);
+  EXPECT_EQ(count(outcomes, &Outcome::seededWithin), 1);
   // The arm's top face: upward points above the base, split into thirds along the arm.
   const Eigen::Vector3d along = (tool.functionalPoint - tool.exploreCentre).normalized();
   std::vector<std::size_t> top;
@@ -238,5 +265,10 @@ TEST(RegistrationAccuracy, StaplersDensityRisesAlongTheArm) {
                 static_cast<unsigned long long>(o.seed), back, middle, front);
     EXPECT_LT(back, middle) << "seed " << o.seed;
     EXPECT_LT(middle, front) << "seed " << o.seed;
+    // Measured: back 0.01-0.02, middle 0.15-0.24, front 0.46-0.49.
+    EXPECT_LE(back, 0.05) << "seed " << o.seed;
+    EXPECT_GE(middle, 0.10) << "seed " << o.seed;
+    EXPECT_LE(middle, 0.30) << "seed " << o.seed;
+    EXPECT_GE(front, 0.42) << "seed " << o.seed;
   }
 }
