@@ -23,8 +23,9 @@ What the audio is:
   actuate_start + U(0.15, 0.6) s. Besides the recorded sounds, two made here: "chirp" (sox: a
   sine sweep 300 Hz to 6 kHz in 0.5 s) and "click" (5 ms of seeded white noise, 1 ms fades);
 - the trials: "repeats" trials per sound and SNR (--snr-db, a comma-separated list), in a
-  shuffled order among "silent" background-only trials. Each trial: 1.1 s before localize_start (the tactile background), a 0.8 s localization
-  stage, a 2.0 s actuation stage; a sound ends at least 0.1 s before actuate_end.
+  shuffled order among "silent" background-only trials. Each trial: 1.1 s before localize_start
+  (the tactile background), a 0.8 s localization stage, a 2.0 s actuation stage; a sound ends at
+  least 0.1 s before actuate_end.
 Tactile: one 4x6 array f3 (localization and actuation array) at 100 Hz, pressed on half its cells
 in the second half of every localization stage and squeezed in every actuation stage.
 """
@@ -131,7 +132,9 @@ background_rms = 10 ** (args.background_dbfs / 20)
 background *= background_rms / np.sqrt(np.mean(background ** 2))
 time = np.arange(n) / RATE
 for f, below in ((50, 12), (100, 18), (150, 22)):
-    background += np.sqrt(2) * background_rms * 10 ** (-below / 20) * np.sin(2 * np.pi * f * time + rng.uniform(0, 6.3))
+    phase = rng.uniform(0, 6.3)
+    amplitude = np.sqrt(2) * background_rms * 10 ** (-below / 20)
+    background += amplitude * np.sin(2 * np.pi * f * time + phase)
 noise_rms = np.sqrt(np.mean(background ** 2))
 
 audio = background.copy()

@@ -7,6 +7,7 @@
 // the paper's rule (at least 86 of 256 bands over 2.5 sigma for 5 frames). A miss that starts
 // to be found is an improvement: update its row and say why.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,8 +21,6 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include "io/SessionReader.h"
 #include "model/DetectionEvaluation.h"
 #include "model/EventDetector.h"
@@ -31,8 +30,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<std::string> kRecorded = {"camera-shutter", "bell", "complete", "dialog-warning",
-                                            "alarm-clock-elapsed", "message", "trash-empty"};
+const std::vector<std::string> kRecorded = {
+    "camera-shutter",      "bell",    "complete",   "dialog-warning",
+    "alarm-clock-elapsed", "message", "trash-empty"};
 
 struct MixRow {
   int trial = 0;
@@ -137,10 +137,10 @@ class RecordedSounds : public ::testing::Test {
     // Per process: CTest may run other cases of this executable in parallel.
     folder_ = fs::path(ACTUATE_TEST_WORK_DIR) / ("RecordedSounds." + std::to_string(getpid()));
     fs::remove_all(folder_);
-    const std::string command = "\"" ACTUATE_PYTHON "\" \"" ACTUATE_TEST_DATA_DIR
-                                "/write_sound_session.py\" \"" + folder_.string() +
-                                "\" --seed 1 --snr-db 10,20 --repeats 5 --silent 20 --sounds \"" +
-                                ACTUATE_SOUNDS_DIR "\"";
+    const std::string command =
+        "\"" ACTUATE_PYTHON "\" \"" ACTUATE_TEST_DATA_DIR "/write_sound_session.py\" \"" +
+        folder_.string() + "\" --seed 1 --snr-db 10,20 --repeats 5 --silent 20 --sounds \"" +
+        ACTUATE_SOUNDS_DIR "\"";
     written_ = std::system(command.c_str()) == 0;
   }
   static void TearDownTestSuite() {
@@ -180,7 +180,7 @@ TEST_F(RecordedSounds, PaperDefaultsAgainstKnownTimesPerSound) {
 
   struct Tally {
     int trials = 0, detected = 0;
-    std::vector<double> errors;  // ms, of detected trials
+    std::vector<double> errors;       // ms, of detected trials
     std::vector<unsigned> peakBands;  // per trial: most bands deviating in any frame of the stage
     std::vector<int> longestRun;      // per trial: most consecutive frames with >= k bands (n: 5)
   };
@@ -198,7 +198,8 @@ TEST_F(RecordedSounds, PaperDefaultsAgainstKnownTimesPerSound) {
     ++t.trials;
     const auto counts = detector.audioCounts(static_cast<std::size_t>(row.trial), params);
     t.peakBands.push_back(
-        counts.empty() ? 0u : static_cast<unsigned>(*std::max_element(counts.begin(), counts.end())));
+        counts.empty() ? 0u
+                       : static_cast<unsigned>(*std::max_element(counts.begin(), counts.end())));
     int run = 0, longest = 0;
     for (const auto c : counts) {
       run = static_cast<int>(c) >= result.audioK ? run + 1 : 0;
@@ -234,10 +235,11 @@ TEST_F(RecordedSounds, PaperDefaultsAgainstKnownTimesPerSound) {
     for (unsigned b : t.peakBands) bands += (bands.empty() ? "" : " ") + std::to_string(b);
     std::string runs;
     for (int r : t.longestRun) runs += (runs.empty() ? "" : " ") + std::to_string(r);
-    std::printf("[ figures  ] %-20s %2.0f dB: detected %d/%d, on time %d, onset error ms [%s], "
-                "most bands deviating [%s] (k %d), longest run of frames with k [%s] (n %d)\n",
-                e.sound, e.snr, t.detected, t.trials, found, errors.c_str(), bands.c_str(),
-                result.audioK, runs.c_str(), params.audio.n);
+    std::printf(
+        "[ figures  ] %-20s %2.0f dB: detected %d/%d, on time %d, onset error ms [%s], "
+        "most bands deviating [%s] (k %d), longest run of frames with k [%s] (n %d)\n",
+        e.sound, e.snr, t.detected, t.trials, found, errors.c_str(), bands.c_str(), result.audioK,
+        runs.c_str(), params.audio.n);
     EXPECT_EQ(t.trials, 5);
     EXPECT_GE(found, e.minFound);
     EXPECT_LE(found, e.maxFound);

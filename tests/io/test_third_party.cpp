@@ -43,7 +43,8 @@ class ThirdPartySession : public ::testing::Test {
   static bool write(const fs::path& folder, const std::string& encoding) {
     fs::remove_all(folder);
     const std::string command = "\"" ACTUATE_PYTHON "\" \"" ACTUATE_TEST_DATA_DIR
-                                "/write_session.py\" \"" + folder.string() + "\" --encoding " + encoding;
+                                "/write_session.py\" \"" +
+                                folder.string() + "\" --encoding " + encoding;
     return std::system(command.c_str()) == 0;
   }
 
