@@ -62,8 +62,8 @@ TEST_F(MainWindowTest, LoadingFillsTheTrialTableFromTheDetection) {
   // Registered automatically on load, onto the simulator's true pose of the drill: the shown
   // transform is compared with ground_truth.json's model_from_robot as actuate-cli evaluate
   // compares them (rotationErrorDeg, translationError). On this session (24 trials, seed 4: 72
-  // touch points) the registration's optimum itself lies 4.4 to 4.9 deg and 2.8 to 3.1 mm from
-  // the truth (measured with actuate-cli process over SAC-IA seeds 1-6 and model seeds 1-2;
+  // touch points) the registration's optimum itself lies 3.3 to 4.9 deg and 2.7 to 3.1 mm from
+  // the truth (measured with actuate-cli process over SAC-IA seeds 1-6 and model seeds 1-3;
   // the default gives 4.79 deg, 2.99 mm). The bounds, 6 deg and 5 mm, leave about 1 deg and 2 mm
   // for sampling and convergence changes; a wrong pose is far beyond them (SAC-IA's best
   // hypothesis alone: 67 deg; ICP from the identity: 139 deg, 423 mm).
