@@ -154,6 +154,47 @@ AudioSignal AudioFileReader::readChannel(int channel) {
   return signal;
 }
 
+NonFiniteSamples findNonFiniteSamples(const AudioSignal& signal, std::size_t maxRanges) {
+  NonFiniteSamples out;
+  const std::vector<float>& x = signal.samples;
+  const double rate = signal.sampleRate > 0 ? signal.sampleRate : 1.0;
+  for (std::size_t i = 0; i < x.size();) {
+    if (std::isfinite(x[i])) {
+      ++i;
+      continue;
+    }
+    const std::size_t first = i;
+    for (; i < x.size() && !std::isfinite(x[i]); ++i) {
+      ++out.count;
+      out.nan += std::isnan(x[i]) ? 1 : 0;
+    }
+    ++out.runs;
+    if (out.ranges.size() < maxRanges)
+      out.ranges.emplace_back(static_cast<double>(first) / rate, static_cast<double>(i - 1) / rate);
+  }
+  return out;
+}
+
+std::string describeNonFiniteSamples(const NonFiniteSamples& found, const std::string& fileName) {
+  if (found.empty()) return {};
+  char text[96];
+  std::string w = fileName + ": " + std::to_string(found.count) + " non-finite sample" +
+                  (found.count == 1 ? "" : "s") + " (" + std::to_string(found.nan) + " NaN, " +
+                  std::to_string(found.count - found.nan) + " infinite) in " +
+                  std::to_string(found.runs) + " run" + (found.runs == 1 ? "" : "s") + ", at ";
+  for (std::size_t r = 0; r < found.ranges.size(); ++r) {
+    const auto& [a, b] = found.ranges[r];
+    if (a == b)
+      std::snprintf(text, sizeof(text), "%.4f s", a);
+    else
+      std::snprintf(text, sizeof(text), "%.4f-%.4f s", a, b);
+    w += (r ? ", " : "") + std::string(text);
+  }
+  if (found.runs > found.ranges.size())
+    w += " and " + std::to_string(found.runs - found.ranges.size()) + " more run(s)";
+  return w + ": the spectrogram frames holding them carry no evidence (left out of detection)";
+}
+
 void writeWav(const fs::path& file, const std::vector<float>& interleaved, int channels,
               double sampleRate, const std::string& encoding) {
   const int subtype = subtypeOf(encoding);

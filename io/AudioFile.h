@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/Session.h"
@@ -43,6 +44,23 @@ class AudioFileReader {
   std::string name_;
   AudioFileInfo info_;
 };
+
+// Where a signal holds non-finite samples (NaN, +-inf): a float WAV may carry them (a
+// recorder's dropout marker, a broken converter); the format admits float WAV, so the reader
+// accepts them and says where they are. The detector gives frames holding them no evidence
+// (docs/detection.md, "Frames without evidence").
+struct NonFiniteSamples {
+  std::size_t count = 0;  // samples that are NaN or infinite
+  std::size_t nan = 0;    // of which NaN (the rest are +-inf)
+  std::size_t runs = 0;   // runs of consecutive non-finite samples
+  // The first runs (at most the `maxRanges` asked for), as [first, last] sample times in seconds.
+  std::vector<std::pair<double, double>> ranges;
+  bool empty() const { return count == 0; }
+};
+NonFiniteSamples findNonFiniteSamples(const AudioSignal& signal, std::size_t maxRanges = 5);
+// "FILE: 12 non-finite samples (10 NaN, 2 infinite) in 2 runs, at 1.2500-1.2502 s, 3.0000 s:
+// the spectrogram frames holding them carry no evidence" (empty when there are none).
+std::string describeNonFiniteSamples(const NonFiniteSamples& found, const std::string& fileName);
 
 // Writes a WAV of `channels` interleaved channels (frames x channels floats). `encoding` is
 // "pcm16", "pcm24" or "float32"; PCM clips to [-1, 1) and rounds to the nearest step, so that

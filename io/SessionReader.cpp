@@ -491,6 +491,10 @@ Session readSession(const fs::path& folder, const SessionReadOptions& options) {
                     (channels == 1 ? " channel (0)"
                                    : " channels (0 to " + std::to_string(channels - 1) + ")"));
     session.audio = audio.readChannel(manifest.audioChannel);
+    // A float WAV may hold NaN or infinite samples: accepted, and said where (AudioFile.h).
+    const NonFiniteSamples nonFinite = findNonFiniteSamples(session.audio);
+    if (!nonFinite.empty())
+      session.warnings.push_back(describeNonFiniteSamples(nonFinite, session.files.audio));
   }
   session.tactile =
       readTactile(folder / session.files.tactile, nameOf(session.files.tactile), session);

@@ -18,16 +18,19 @@ double secondsSince(Clock::time_point t0) {
 }
 
 // Mean and (population) standard deviation of each of `channels` channels over rows
-// [begin, end) of a row-major table, with the standard deviation floored.
-template <typename RowFn>
+// [begin, end) of a row-major table, with the standard deviation floored. Rows for which
+// skip(r) holds (audio frames without evidence) are left out.
+template <typename RowFn, typename SkipFn>
 ChannelBackground makeBackground(std::size_t begin, std::size_t end, int channels, double stdFloor,
-                                 RowFn row) {
+                                 RowFn row, SkipFn skip) {
   ChannelBackground bg;
   bg.begin = begin;
   bg.end = std::max(begin, end);
-  const std::size_t used = bg.end - bg.begin;
+  std::size_t used = 0;
   std::vector<double> sum(static_cast<std::size_t>(channels), 0.0), sq(sum);
   for (std::size_t r = begin; r < end; ++r) {
+    if (skip(r)) continue;
+    ++used;
     const float* v = row(r);
     for (int c = 0; c < channels; ++c) {
       sum[static_cast<std::size_t>(c)] += v[c];
@@ -45,6 +48,12 @@ ChannelBackground makeBackground(std::size_t begin, std::size_t end, int channel
     bg.std[i] = static_cast<float>(std::max(std::sqrt(var), stdFloor));
   }
   return bg;
+}
+
+template <typename RowFn>
+ChannelBackground makeBackground(std::size_t begin, std::size_t end, int channels, double stdFloor,
+                                 RowFn row) {
+  return makeBackground(begin, end, channels, stdFloor, row, [](std::size_t) { return false; });
 }
 
 // Deviations of one row against a background, in sigmas.
@@ -73,6 +82,23 @@ std::optional<std::size_t> firstRun(std::size_t rows, int n, DeviatesFn deviates
   return std::nullopt;
 }
 
+// What detect() says about a trial whose audio lost frames to non-finite samples.
+std::string lostFramesWarning(int trial, std::size_t lostBackground, std::size_t lostStage,
+                              std::size_t stageFrames, bool noBackground) {
+  std::string w = "trial " + std::to_string(trial) + ": ";
+  if (lostStage > 0)
+    w += std::to_string(lostStage) + " of " + std::to_string(stageFrames) +
+         " actuation-stage frames";
+  if (lostStage > 0 && lostBackground > 0) w += " and ";
+  if (lostBackground > 0) w += std::to_string(lostBackground) + " audio-background frames";
+  w += " hold non-finite audio samples and were left out (no evidence)";
+  if (noBackground)
+    w += "; no audio background frame is left, so nothing can be detected";
+  else if (stageFrames > 0 && lostStage == stageFrames)
+    w += "; no actuation-stage frame is left, so nothing can be detected";
+  return w;
+}
+
 std::size_t lowerTime(const std::vector<double>& t, double x) {
   return static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), x) - t.begin());
 }
@@ -93,8 +119,15 @@ struct EventDetector::Cache {
   // Audio: per trial, the actuation stage's frames with their band deviations sorted.
   struct AudioTable {
     std::size_t firstFrame = 0, frames = 0;
-    std::vector<float> sorted;  // frames x bins
+    std::vector<float> sorted;  // frames x bins (a frame without evidence: all -infinity)
     bool shortBackground = false;
+    // Offsets (from firstFrame) of the stage's frames with evidence, in order: the sequence the
+    // rules run over (every frame when the audio is finite). Frames without evidence are left
+    // out of it, of the background, and counted here.
+    std::vector<std::size_t> evidence;
+    std::size_t lostBackground = 0, lostStage = 0;
+    std::size_t stageFrames = 0;  // the stage's frames, with evidence or not
+    bool noBackground = false;    // the window holds no frame with evidence
   };
   std::optional<ChannelDetectorParams> audioBackground;
   std::vector<AudioTable> audio;
@@ -161,17 +194,31 @@ void EventDetector::prepare(const DetectionParams& params,
       const std::size_t b0 = S.frameAtOrAfter(std::max(0.0, bgStart));
       const std::size_t b1 = S.frameAtOrAfter(t.actuateStart);
       const std::size_t s1 = S.frameAtOrAfter(t.actuateEnd);
-      // Short: the window lost more than a hop to the recording's start (or has no frames).
+      // Frames without evidence (non-finite samples) are neither background nor searched.
+      const auto lost = [&](std::size_t f) { return S.noEvidence[f] != 0; };
+      for (std::size_t f = b0; f < b1; ++f) tab.lostBackground += lost(f) ? 1 : 0;
+      for (std::size_t f = b1; f < s1; ++f) tab.lostStage += lost(f) ? 1 : 0;
+      // Short: the window lost more than a hop to the recording's start or to frames without
+      // evidence (or has no frames).
       const double expected = params.audio.backgroundSeconds * S.sampleRate / S.hop;
-      tab.shortBackground = bgStart < 0 || double(b1 - b0) + 1.0 < expected;
+      const std::size_t usable = b1 - b0 - tab.lostBackground;
+      tab.shortBackground = bgStart < 0 || double(usable) + 1.0 < expected;
       tab.firstFrame = b1;
-      if (b1 <= b0) continue;  // no background at all: nothing can be detected
-      const ChannelBackground bg = makeBackground(b0, b1, bins, params.audio.stdFloor,
-                                                  [&](std::size_t r) { return S.frame(r); });
+      tab.stageFrames = s1 - b1;
+      tab.noBackground = usable == 0;
+      if (usable == 0) continue;  // no background at all: nothing can be detected
+      const ChannelBackground bg = makeBackground(
+          b0, b1, bins, params.audio.stdFloor, [&](std::size_t r) { return S.frame(r); }, lost);
       tab.frames = s1 > b1 ? s1 - b1 : 0;
       tab.sorted.resize(tab.frames * static_cast<std::size_t>(bins));
+      tab.evidence.reserve(tab.frames - tab.lostStage);
       for (std::size_t f = 0; f < tab.frames; ++f) {
         float* row = tab.sorted.data() + f * static_cast<std::size_t>(bins);
+        if (lost(b1 + f)) {  // no deviation at all, and no NaN for the sort
+          std::fill(row, row + bins, -std::numeric_limits<float>::infinity());
+          continue;
+        }
+        tab.evidence.push_back(f);
         deviations(S.frame(b1 + f), bg, bins, params.audio.twoSided, row);
         std::sort(row, row + bins, std::greater<float>());
       }
@@ -236,29 +283,29 @@ void EventDetector::prepare(const DetectionParams& params,
   report(1.0);
 }
 
-std::vector<std::uint16_t> EventDetector::audioCounts(std::size_t trial,
+std::vector<std::uint32_t> EventDetector::audioCounts(std::size_t trial,
                                                      const DetectionParams& params) const {
   const Cache& c = *cache_;
   if (trial >= c.audio.size()) throw Error("audioCounts: no such trial (prepare first?)");
   const auto& at = c.audio[trial];
   const auto bins = static_cast<std::size_t>(c.spectrogram.bins);
-  std::vector<std::uint16_t> out(at.frames);
+  std::vector<std::uint32_t> out(at.frames);
   for (std::size_t f = 0; f < at.frames; ++f)
-    out[f] = static_cast<std::uint16_t>(
+    out[f] = static_cast<std::uint32_t>(
         countAtLeast(at.sorted.data() + f * bins, c.spectrogram.bins, params.audio.sigma));
   return out;
 }
 
-std::vector<std::uint16_t> EventDetector::tactileCounts(std::size_t trial, std::size_t array,
+std::vector<std::uint32_t> EventDetector::tactileCounts(std::size_t trial, std::size_t array,
                                                        const DetectionParams& params) const {
   const Cache& c = *cache_;
   if (trial >= c.tactile.size() || array >= c.tactile[trial].size())
     throw Error("tactileCounts: no such trial or array (prepare first?)");
   const auto& tab = c.tactile[trial][array];
   const int cells = session_.arrays[array].cellCount();
-  std::vector<std::uint16_t> out(tab.samples);
+  std::vector<std::uint32_t> out(tab.samples);
   for (std::size_t s = 0; s < tab.samples; ++s)
-    out[s] = static_cast<std::uint16_t>(countAtLeast(
+    out[s] = static_cast<std::uint32_t>(countAtLeast(
         tab.sorted.data() + s * static_cast<std::size_t>(cells), cells, params.tactile.sigma));
   return out;
 }
@@ -290,14 +337,23 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
     td.firstFrame = at.firstFrame;
     td.firstFrameTime = S.frames ? S.frameTime(std::min(at.firstFrame, S.frames - 1)) : 0;
     td.backgroundShort = at.shortBackground;
+    td.audioBackgroundFramesLost = at.lostBackground;
+    td.audioStageFramesLost = at.lostStage;
+    if (at.lostBackground + at.lostStage > 0)
+      out.warnings.push_back(lostFramesWarning(trial.index, at.lostBackground, at.lostStage,
+                                               at.stageFrames, at.noBackground));
     const std::size_t bins = static_cast<std::size_t>(S.bins);
     const float sigmaA = static_cast<float>(params.audio.sigma);
-    const auto run = firstRun(at.frames, params.audio.n, [&](std::size_t f) {
-      return at.sorted[f * bins + static_cast<std::size_t>(out.audioK - 1)] >= sigmaA;
-    });
-    if (run) {
+    // The rules run over the frames with evidence only: row r is frame at.evidence[r] of the
+    // stage, so a frame without evidence neither deviates nor ends a run.
+    const std::size_t rows = at.evidence.size();
+    const auto frameOf = [&](std::size_t r) { return at.firstFrame + at.evidence[r]; };
+    auto frameDeviates = [&](std::size_t r) {
+      return at.sorted[at.evidence[r] * bins + static_cast<std::size_t>(out.audioK - 1)] >= sigmaA;
+    };
+    if (const auto run = firstRun(rows, params.audio.n, frameDeviates)) {
       td.actuated = true;
-      td.actuationTime = S.frameTime(at.firstFrame + *run);
+      td.actuationTime = S.frameTime(frameOf(*run));
     }
 
     // Tactile: the localization stage, per array.

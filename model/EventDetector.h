@@ -85,6 +85,9 @@ struct TrialDetection {
   // (the window before localize_start; empty where it holds no sample).
   std::vector<ChannelBackground> tactileBackgrounds;
   bool backgroundShort = false;  // a background window was cut short
+  // Audio frames without evidence (non-finite samples; docs/detection.md, "Frames without
+  // evidence") in the audio background window and in the actuation stage, left out of both.
+  std::size_t audioBackgroundFramesLost = 0, audioStageFramesLost = 0;
 };
 
 struct CloudPoint {
@@ -107,6 +110,8 @@ struct DetectionResult {
   // The parameters detect() was given (the defaults for a result read back from events.csv,
   // which carries no backgrounds either).
   DetectionParams params;
+  // One line per trial whose audio lost frames to non-finite samples (empty for finite audio).
+  std::vector<std::string> warnings;
 };
 
 class EventDetector {
@@ -127,8 +132,8 @@ class EventDetector {
   // Per sample of a trial's searched stage, how many channels deviate by at least sigma (what
   // the GUI plots against the k line). Separate from detect(): they cost a binary search per
   // sample, several times the detection itself. Need a prepare()d detector.
-  std::vector<std::uint16_t> audioCounts(std::size_t trial, const DetectionParams& params) const;
-  std::vector<std::uint16_t> tactileCounts(std::size_t trial, std::size_t array,
+  std::vector<std::uint32_t> audioCounts(std::size_t trial, const DetectionParams& params) const;
+  std::vector<std::uint32_t> tactileCounts(std::size_t trial, std::size_t array,
                                            const DetectionParams& params) const;
 
   const Spectrogram& spectrogram() const;

@@ -116,8 +116,8 @@ class FftwTransformer : public FrameTransformer {
 };
 
 void computeRange(const std::vector<float>& samples, const Layout& L, FftBackend backend,
-                  std::size_t begin, std::size_t end, float* db, std::atomic<std::size_t>& done,
-                  const std::atomic<bool>& cancelled) {
+                  std::size_t begin, std::size_t end, float* db, std::uint8_t* noEvidence,
+                  std::atomic<std::size_t>& done, const std::atomic<bool>& cancelled) {
   constexpr int kBatch = 128;
   std::unique_ptr<FrameTransformer> fft;
   if (backend == FftBackend::OpenCV)
@@ -134,7 +134,14 @@ void computeRange(const std::vector<float>& samples, const Layout& L, FftBackend
     for (int r = 0; r < count; ++r) {
       const float* src = samples.data() + (f0 + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.hop);
       float* dst = in.data() + static_cast<std::size_t>(r) * L.fftSize;
-      for (int i = 0; i < L.frameLength; ++i) dst[i] = src[i] * L.window[static_cast<std::size_t>(i)];
+      bool finite = true;
+      for (int i = 0; i < L.frameLength; ++i) {
+        finite = finite && std::isfinite(src[i]);
+        dst[i] = src[i] * L.window[static_cast<std::size_t>(i)];
+      }
+      // A non-finite sample: no spectrum. The frame is transformed as silence and flagged below.
+      if (!finite) std::fill(dst, dst + L.frameLength, 0.0f);
+      noEvidence[f0 + static_cast<std::size_t>(r)] = finite ? 0 : 1;
       std::fill(dst + L.frameLength, dst + L.fftSize, 0.0f);  // zero padding
     }
     fft->transform(in.data(), count, power.data());
@@ -144,10 +151,16 @@ void computeRange(const std::vector<float>& samples, const Layout& L, FftBackend
       for (int j = 0; j <= half; ++j) acc[static_cast<std::size_t>(L.bandOf[static_cast<std::size_t>(j)])] += p[j];
       float* out = db + (f0 + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.bins);
       // float log10: the double version made the logarithms cost more than the FFTs.
+      bool finite = true;
       for (int b = 0; b < L.bins; ++b) {
         const auto i = static_cast<std::size_t>(b);
         out[b] = 10.0f * std::log10(acc[i] * L.bandInv[i] * scale + 1e-12f);
+        finite = finite && std::isfinite(out[b]);
       }
+      // Finite samples whose power overflows a float (beyond about 1e19) have no spectrum either.
+      std::uint8_t& flag = noEvidence[f0 + static_cast<std::size_t>(r)];
+      if (!finite) flag = 1;
+      if (flag) std::fill(out, out + L.bins, kNoEvidenceDb);
     }
     done += static_cast<std::size_t>(count);
   }
@@ -203,6 +216,7 @@ Spectrogram computeSpectrogram(const std::vector<float>& samples, double sampleR
                  ? (samples.size() - static_cast<std::size_t>(L.frameLength)) / static_cast<std::size_t>(L.hop) + 1
                  : 0;
   s.db.resize(s.frames * static_cast<std::size_t>(L.bins));
+  s.noEvidence.assign(s.frames, 0);
   if (s.frames == 0) return s;
 
   unsigned threads = params.threads > 0 ? static_cast<unsigned>(params.threads)
@@ -217,18 +231,19 @@ Spectrogram computeSpectrogram(const std::vector<float>& samples, double sampleR
     const std::size_t b = t * per, e = std::min(s.frames, b + per);
     if (b < e)
       pool.emplace_back(computeRange, std::cref(samples), std::cref(L), params.backend, b, e,
-                        s.db.data(), std::ref(done), std::cref(cancelled));
+                        s.db.data(), s.noEvidence.data(), std::ref(done), std::cref(cancelled));
   }
   // The calling thread does the first share in slices so that it can report progress.
   const std::size_t firstEnd = std::min(s.frames, per);
   constexpr std::size_t kSlice = 8192;
   for (std::size_t b = 0; b < firstEnd && !cancelled; b += kSlice) {
-    computeRange(samples, L, params.backend, b, std::min(firstEnd, b + kSlice), s.db.data(), done,
-                 cancelled);
+    computeRange(samples, L, params.backend, b, std::min(firstEnd, b + kSlice), s.db.data(),
+                 s.noEvidence.data(), done, cancelled);
     if (progress && !progress(double(done) / s.frames)) cancelled = true;
   }
   for (auto& th : pool) th.join();
   if (cancelled) throw Error("cancelled");
+  for (std::uint8_t flag : s.noEvidence) s.noEvidenceFrames += flag;
   if (progress) progress(1.0);
   return s;
 }

@@ -12,6 +12,11 @@
 //    j = 0..fftSize/2) is |X_j|^2 / sum(w^2).
 //  - band b (b = 0..bins-1) covers [b, b+1) * (rate/2) / bins Hz; the last band also takes the
 //    Nyquist bin. Its value is 10*log10(mean power of the FFT bins in it + 1e-12), in dB.
+//  - a frame that holds a non-finite sample (NaN, +-inf: a float WAV's dropout marker) or whose
+//    power overflows a float (samples beyond about 1e19) has no spectrum: it is flagged in
+//    `noEvidence` and each of its bands reads kNoEvidenceDb (the -120 dB floor, so a view draws
+//    it as silence); the detector leaves such frames out (docs/detection.md, "Frames without
+//    evidence"). No NaN or infinity ever reaches `db`.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -36,11 +41,17 @@ struct SpectrogramParams {
   }
 };
 
+// What a frame without evidence reads in every band: 10*log10(1e-12), the floor of any frame.
+constexpr float kNoEvidenceDb = -120.0f;
+
 struct Spectrogram {
   double sampleRate = 0;
   int frameLength = 0, hop = 0, fftSize = 0, bins = 0;
   std::size_t frames = 0;
   std::vector<float> db;  // frames x bins, row-major
+  // Per frame: 1 where the frame holds a non-finite sample or its power overflowed (see above).
+  std::vector<std::uint8_t> noEvidence;
+  std::size_t noEvidenceFrames = 0;  // how many are flagged
 
   const float* frame(std::size_t f) const { return db.data() + f * static_cast<std::size_t>(bins); }
   double frameTime(std::size_t f) const { return (f * double(hop) + frameLength / 2.0) / sampleRate; }

@@ -45,7 +45,7 @@ struct TimelineTrial {
   // The audio detector's searched frames (the actuation stage's): per frame, how many bands
   // deviate by at least sigma (EventDetector::audioCounts), and the frame's centre time.
   std::vector<double> countTimes;
-  std::vector<std::uint16_t> counts;
+  std::vector<std::uint32_t> counts;
   bool backgroundShort = false;
 
   const StageSpan& stage(StageKind kind) const;

@@ -38,6 +38,7 @@ void addDetectCommand(CLI::App& app) {
     EventDetector detector(session);
     ProgressReporter progress("detect", opt->quiet);
     const DetectionResult result = detector.detect(params, std::ref(progress));
+    for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
     const auto t2 = std::chrono::steady_clock::now();
 
     const fs::path out(opt->out);

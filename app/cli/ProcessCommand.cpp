@@ -24,6 +24,7 @@
 #include "widgets/OffscreenRenderer.h"
 #endif
 #include "app/cli/Sha256.h"
+#include "io/AudioFile.h"
 #include "io/EventsWriter.h"
 #include "io/LibraryVersions.h"
 #include "io/ModelIO.h"
@@ -168,6 +169,7 @@ void run(const ProcessOptions& opt) {
   ProgressReporter detectProgress("detect", opt.quiet);
   const DetectionResult& detection = pipeline->detect(params.detection, std::ref(detectProgress));
   clock.lap("detect");
+  for (const auto& w : detection.warnings) std::cerr << "warning: " << w << "\n";
   if (detection.clouds.tactile.empty())
     throw Error("no touch events: nothing to register (" + std::to_string(detection.trials.size()) +
                 " trials in " + sessionDir.string() + "; see the tactile detection parameters)");
@@ -256,6 +258,25 @@ void run(const ProcessOptions& opt) {
                       {"A_minus", detection.clouds.negative.size()},
                       {"model_points", pipeline->modelCloud().size()},
                       {"audio_k", detection.audioK}};
+  {  // Non-finite audio samples (a float WAV's dropouts) and the frames they left without evidence.
+    const NonFiniteSamples nonFinite = findNonFiniteSamples(session.audio);
+    Json ranges = Json::array();
+    for (const auto& [a, b] : nonFinite.ranges) ranges.push_back({a, b});
+    Json lostTrials = Json::array();
+    for (const auto& t : detection.trials)
+      if (t.audioBackgroundFramesLost + t.audioStageFramesLost > 0)
+        lostTrials.push_back({{"trial", t.trial},
+                              {"background_frames_lost", t.audioBackgroundFramesLost},
+                              {"stage_frames_lost", t.audioStageFramesLost}});
+    report["audio"] = {{"non_finite_samples", nonFinite.count},
+                       {"non_finite_nan", nonFinite.nan},
+                       {"non_finite_runs", nonFinite.runs},
+                       {"non_finite_first_ranges_s", ranges},
+                       {"frames_without_evidence", pipeline->detector().spectrogram().noEvidenceFrames},
+                       {"trials_with_frames_lost", lostTrials}};
+    report["warnings"] = session.warnings;
+    for (const auto& w : detection.warnings) report["warnings"].push_back(w);
+  }
   report["registration"] = Json::parse(transformRecordToJson(record));
   // The pipeline's estimate of the functional part (DensityEstimator.h: DensityPeak).
   const PointCloud& modelCloud = pipeline->modelCloud();

@@ -55,7 +55,7 @@ TEST(AudioDetector, BurstIsAnEventExactlyFromNFrames) {
     }
     // The per-frame counts show exactly `frames` frames over the k line.
     int over = 0;
-    for (auto c : detector.audioCounts(0, exactParams())) over += c >= r.audioK ? 1 : 0;
+    for (auto c : detector.audioCounts(0, exactParams())) over += static_cast<int>(c) >= r.audioK ? 1 : 0;
     EXPECT_EQ(over, frames);
   }
 }
@@ -258,4 +258,136 @@ TEST(TactileDetector, UntouchedActuationArrayUsesItsCentre) {
   const Pose pose = s.poses.at("f3").at(2.0);
   EXPECT_LT((r.clouds.positive[0].position - pose.position).norm(), 1e-12);
   EXPECT_DOUBLE_EQ(r.clouds.positive[0].time, 2.0);
+}
+
+// --- Frames without evidence: non-finite audio samples (docs/detection.md) ---
+
+namespace {
+// Sets sample `i` to `v` (NaN or infinity). With the exact set-up (rectangular window, frames of
+// two hops), a sample in [f*H + H, f*H + 2H) lies in frames f and f + 1 only.
+void poison(Session& s, std::size_t i, float v) { s.audio.samples[i] = v; }
+std::size_t inFramesFrom(std::size_t f) { return f * H + H + H / 2; }  // in frames f, f + 1
+}  // namespace
+
+TEST(AudioDetector, NonFiniteFramesNeitherDeviateNorEndARun) {
+  // A burst over frames 230..236 (7 frames); a NaN sample takes frames 233 and 234 away. The
+  // five frames with evidence that deviate (230-232, 235, 236) are consecutive once the lost
+  // frames are left out, so the run of n = 5 holds, timed at frame 230. (A lost frame that
+  // ended the run would leave runs of 3 and 2: no event; one that deviated would make 7.)
+  const std::size_t f0 = 230;
+  Session s = oneTrial();
+  addBurst(s, f0, 7);
+  poison(s, inFramesFrom(233), std::numeric_limits<float>::quiet_NaN());
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(exactParams());
+  const TrialDetection& t = r.trials[0];
+  EXPECT_TRUE(t.actuated);
+  EXPECT_NEAR(t.actuationTime, detector.spectrogram().frameTime(f0), 1e-9);
+  EXPECT_EQ(t.audioStageFramesLost, 2u);
+  EXPECT_EQ(t.audioBackgroundFramesLost, 0u);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("trial 0: 2 of 200 actuation-stage frames"), std::string::npos)
+      << r.warnings[0];
+  // The lost frames count no deviating band; the rest as on a clean signal.
+  const auto counts = detector.audioCounts(0, exactParams());
+  const std::size_t first = t.firstFrame;
+  ASSERT_GT(counts.size(), f0 + 7 - first);
+  for (std::size_t f = f0; f < f0 + 7; ++f) {
+    if (f == 233 || f == 234)
+      EXPECT_EQ(counts[f - first], 0u) << "frame " << f;
+    else
+      EXPECT_GE(static_cast<int>(counts[f - first]), r.audioK) << "frame " << f;
+  }
+  // n = 6 needs six frames with evidence: there are five.
+  DetectionParams six = exactParams();
+  six.audio.n = 6;
+  EXPECT_FALSE(detector.detect(six).trials[0].actuated);
+}
+
+TEST(AudioDetector, NonFiniteFramesFakeNoEvent) {
+  // Half a second of NaN and infinities in the actuation stage, nothing else: no event (had the
+  // lost frames deviated, 38 of them in a row would be one).
+  Session s = oneTrial();
+  const auto a = static_cast<std::size_t>(2.5 * kExactRate), b = static_cast<std::size_t>(3.0 * kExactRate);
+  for (std::size_t i = a; i < b; ++i)
+    poison(s, i, i % 3 == 0 ? std::numeric_limits<float>::infinity()
+                            : i % 3 == 1 ? -std::numeric_limits<float>::infinity()
+                                         : std::numeric_limits<float>::quiet_NaN());
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(exactParams());
+  EXPECT_FALSE(r.trials[0].actuated);
+  EXPECT_GT(r.trials[0].audioStageFramesLost, 30u);
+  EXPECT_EQ(r.warnings.size(), 1u);
+  for (auto c : detector.audioCounts(0, exactParams())) EXPECT_EQ(c, 0u);
+}
+
+TEST(AudioDetector, NonFiniteBackgroundFramesAreLeftOutOfTheBackground) {
+  // A NaN and an infinity in the audio background window [1.5, 2.0) s: the background is made of
+  // the other frames, so the burst is found exactly as on the clean signal, and a trial without
+  // a burst stays quiet. (With the lost frames in the mean, every band's mean is NaN: no frame
+  // deviates at all.)
+  for (bool burst : {true, false}) {
+    Session clean = oneTrial();
+    if (burst) addBurst(clean, 230, 6);
+    Session s = clean;
+    poison(s, inFramesFrom(160), std::numeric_limits<float>::quiet_NaN());
+    poison(s, inFramesFrom(180), std::numeric_limits<float>::infinity());
+    EventDetector dc(clean), d(s);
+    const TrialDetection tc = dc.detect(exactParams()).trials[0];
+    const DetectionResult r = d.detect(exactParams());
+    const TrialDetection& t = r.trials[0];
+    EXPECT_EQ(t.actuated, burst);
+    EXPECT_EQ(t.actuated, tc.actuated);
+    if (burst) {
+      EXPECT_EQ(t.actuationTime, tc.actuationTime);
+    }
+    EXPECT_EQ(t.audioBackgroundFramesLost, 4u);
+    EXPECT_EQ(t.audioStageFramesLost, 0u);
+    // 46 of the window's 50 frames are left: short by more than a hop, so flagged.
+    EXPECT_TRUE(t.backgroundShort);
+    EXPECT_FALSE(tc.backgroundShort);
+    EXPECT_EQ(d.audioCounts(0, exactParams()), dc.audioCounts(0, exactParams()));
+  }
+}
+
+TEST(AudioDetector, ABackgroundWithoutEvidenceDetectsNothing) {
+  Session s = oneTrial();
+  addBurst(s, 230, 8);
+  for (std::size_t i = static_cast<std::size_t>(1.4 * kExactRate); i < 2 * kExactRate; ++i)
+    poison(s, i, std::numeric_limits<float>::quiet_NaN());
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(exactParams());
+  EXPECT_FALSE(r.trials[0].actuated);
+  EXPECT_TRUE(r.trials[0].backgroundShort);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("no audio background frame is left"), std::string::npos)
+      << r.warnings[0];
+}
+
+TEST(AudioDetector, CountsReachTheLargestNumberOfBands) {
+  // 65,536 bands (the most the parameters allow) and an impulse over silence: every band of the
+  // two frames holding it deviates, and the count says so exactly (a 16-bit count wrapped to 0).
+  constexpr double rate = 131072.0;
+  Session s = exactSession(8.0, {{0, 1.0, 2.0, 4.0, 7.0}}, rate);
+  std::fill(s.audio.samples.begin(), s.audio.samples.end(), 0.0f);
+  s.audio.samples[static_cast<std::size_t>(5.25 * rate)] = 0.5f;
+  DetectionParams p;
+  p.spectrogram.bins = 65536;
+  p.spectrogram.frameSeconds = 1.0;  // 131,072 samples: the FFT size 2 x bins asks for
+  p.spectrogram.hopSeconds = 0.5;
+  p.spectrogram.window = WindowKind::Rectangular;
+  p.audio.backgroundSeconds = 2.0;
+  p.audio.n = 2;
+  EventDetector detector(s);
+  const DetectionResult r = detector.detect(p);
+  const Spectrogram& S = detector.spectrogram();
+  ASSERT_EQ(S.bins, 65536);
+  ASSERT_EQ(S.fftSize, 131072);
+  const auto counts = detector.audioCounts(0, p);
+  ASSERT_EQ(counts.size(), 6u);  // frames 7..12, centres 4.0 .. 6.5 s
+  for (std::size_t i = 0; i < counts.size(); ++i)
+    EXPECT_EQ(counts[i], i == 2 || i == 3 ? 65536u : 0u) << "frame " << 7 + i;
+  EXPECT_EQ(r.audioK, 21846);
+  EXPECT_TRUE(r.trials[0].actuated);
+  EXPECT_DOUBLE_EQ(r.trials[0].actuationTime, S.frameTime(9));
 }

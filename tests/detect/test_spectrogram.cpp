@@ -121,3 +121,41 @@ TEST(Spectrogram, CanBeCancelled) {
   int calls = 0;
   EXPECT_THROW(computeSpectrogram(x, 44100, p, [&](double) { return ++calls < 1; }), Error);
 }
+
+TEST(Spectrogram, FramesWithNonFiniteSamplesCarryNoEvidence) {
+  // A NaN, an infinity and a finite sample whose power overflows a float (1e30): exactly the
+  // frames holding them are flagged and read kNoEvidenceDb in every band; every other frame is
+  // bit for bit what the clean signal gives; no value is NaN or infinite.
+  Random rng(4);
+  std::vector<float> clean(static_cast<std::size_t>(kExactRate));
+  for (auto& v : clean) v = static_cast<float>(rng.normal(0, 0.1));
+  std::vector<float> x = clean;
+  const std::vector<std::size_t> bad = {10 * kExactHop + 300, 40 * kExactHop + 5, 70 * kExactHop + 511};
+  x[bad[0]] = std::numeric_limits<float>::quiet_NaN();
+  x[bad[1]] = -std::numeric_limits<float>::infinity();
+  x[bad[2]] = 1e30f;
+  for (const auto backend : {FftBackend::Fftw, FftBackend::OpenCV}) {
+    SpectrogramParams p = exactParams();
+    p.backend = backend;
+    const Spectrogram a = computeSpectrogram(clean, kExactRate, p);
+    const Spectrogram s = computeSpectrogram(x, kExactRate, p);
+    ASSERT_EQ(s.noEvidence.size(), s.frames);
+    EXPECT_EQ(a.noEvidenceFrames, 0u);
+    std::size_t flagged = 0;
+    for (std::size_t f = 0; f < s.frames; ++f) {
+      bool holds = false;
+      for (std::size_t i : bad) holds = holds || (i >= f * kExactHop && i < f * kExactHop + kExactFrame);
+      EXPECT_EQ(s.noEvidence[f] != 0, holds) << "frame " << f;
+      flagged += holds ? 1 : 0;
+      for (int b = 0; b < s.bins; ++b) {
+        ASSERT_TRUE(std::isfinite(s.frame(f)[b])) << "frame " << f << " band " << b;
+        if (holds)
+          ASSERT_EQ(s.frame(f)[b], kNoEvidenceDb);
+        else
+          ASSERT_EQ(s.frame(f)[b], a.frame(f)[b]) << "frame " << f << " band " << b;
+      }
+    }
+    EXPECT_EQ(flagged, 6u);  // each sample lies in two frames
+    EXPECT_EQ(s.noEvidenceFrames, flagged);
+  }
+}

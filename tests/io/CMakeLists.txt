@@ -4,3 +4,5 @@ actuate_add_gtest(test_io SOURCES test_session_roundtrip.cpp test_session_errors
 target_compile_definitions(test_io PRIVATE ACTUATE_PYTHON="/usr/bin/python3")
 # A one-hour session written and read back whole (650 MB of files): slow, a target of its own.
 actuate_add_gtest(test_io_large SOURCES test_session_large.cpp LIBS actuate_io LABELS slow)
+# Float WAVs with NaN and infinities, through the reader and the detector (needs the simulator).
+actuate_add_gtest(test_audio_file SOURCES test_audio_file.cpp LIBS actuate_io actuate_sim PkgConfig::SNDFILE)

@@ -104,7 +104,7 @@ TEST(TrialTimeline, CountsOneValuePerSearchedFrameMatchingADirectComputation) {
     }
     for (std::size_t i = 0; i < m.counts.size(); ++i) {
       EXPECT_EQ(m.countTimes[i], S.frameTime(f0 + i));
-      int count = 0;
+      std::uint32_t count = 0;
       for (std::size_t b = 0; b < bins; ++b)
         count += std::abs((S.frame(f0 + i)[b] - mean[b]) / sd[b]) >= float(d.params.audio.sigma);
       ASSERT_EQ(m.counts[i], count) << "trial " << ti << " frame " << i;
@@ -115,10 +115,10 @@ TEST(TrialTimeline, CountsOneValuePerSearchedFrameMatchingADirectComputation) {
           std::find(m.countTimes.begin(), m.countTimes.end(), m.actuationTime) -
           m.countTimes.begin());
       ASSERT_LT(first + 5, m.counts.size());
-      for (std::size_t i = first; i < first + 5; ++i) EXPECT_GE(m.counts[i], tl.k);
+      for (std::size_t i = first; i < first + 5; ++i) EXPECT_GE(static_cast<int>(m.counts[i]), tl.k);
       for (std::size_t i = 0; i < first; ++i) {  // and no earlier run
         bool run = true;
-        for (std::size_t j = i; j < i + 5; ++j) run = run && m.counts[j] >= tl.k;
+        for (std::size_t j = i; j < i + 5; ++j) run = run && static_cast<int>(m.counts[j]) >= tl.k;
         EXPECT_FALSE(run) << "an earlier run at frame " << i;
       }
     }
@@ -416,7 +416,7 @@ TEST(TactileFrame, ZScoresAndDeviatingCellsAreTheDetectors) {
     const std::size_t first = lowerTime(D.times, t.localizeStart);
     const std::size_t last = lowerTime(D.times, t.localizeEnd);
     // counts[j][a]: the detector's deviating cells per localization sample at thresholds[j].
-    std::vector<std::vector<std::vector<std::uint16_t>>> counts(thresholds.size());
+    std::vector<std::vector<std::vector<std::uint32_t>>> counts(thresholds.size());
     for (std::size_t j = 0; j < thresholds.size(); ++j)
       for (std::size_t a = 0; a < d.session.arrays.size(); ++a) {
         DetectionParams at = made;
@@ -438,7 +438,7 @@ TEST(TactileFrame, ZScoresAndDeviatingCellsAreTheDetectors) {
       for (std::size_t a = 0; a < f.arrays.size(); ++a) {
         const TactileArrayFrame& af = f.arrays[a];
         for (std::size_t j = 0; j < thresholds.size(); ++j) {
-          int above = 0;
+          std::uint32_t above = 0;
           for (float z : af.z) above += z >= static_cast<float>(thresholds[j]);
           ASSERT_EQ(above, counts[j][a][s - first])
               << "trial " << ti << " array " << a << " sample " << s << " threshold "
