@@ -153,9 +153,18 @@ void RegistrationPanel::refreshReport() {
   if (const RegistrationResult* r = doc_->registration()) {
     stale_ = doc_->registrationStale();
     // What the last run reported, greyed when it ran on other events or another model.
+    // How ICP stopped: "converged" only when its change fell below the epsilons; running out
+    // of iterations or of correspondences is said, in amber, because the result may be unsettled.
+    QString stopped = r->converged ? QString("converged") : QString("<b style='color:#b36b00'>not converged</b>");
+    if (r->iterationCapHit)
+      stopped += r->converged ? " (at the iteration cap)"
+                              : " <span style='color:#b36b00'>(iteration cap hit: raise ICP iterations)</span>";
+    if (r->icpNoCorrespondences)
+      stopped += " <span style='color:#b36b00'>(final stage: too few correspondences; the coarser "
+                 "stages' result is shown)</span>";
     QString run = QString("Last registration run: %1 ICP iterations, %2, %3 s")
                       .arg(r->icpIterations)
-                      .arg(r->converged ? "converged" : "not converged")
+                      .arg(stopped)
                       .arg(r->seconds, 0, 'f', 2);
     if (!r->message.empty()) run += "<br><i>" + QString::fromStdString(r->message).toHtmlEscaped() + "</i>";
     if (stale_)

@@ -226,7 +226,8 @@ TEST(Project, AStoredTransformIsUsedAsItIs) {
   EXPECT_EQ(t.at("made_by"), "manual");
   EXPECT_EQ(t.at("initial_from"), "project");
   expectNoSacIaFigures(t);
-  for (const char* key : {"icp_starts", "icp_iterations", "converged", "correction_refused"})
+  for (const char* key : {"icp_starts", "icp_iterations", "converged", "iteration_cap_hit",
+                          "icp_no_correspondences", "correction_refused"})
     EXPECT_TRUE(t.at(key).is_null()) << key;
   // Its own figures: 2 cm off fits worse than the registration it was moved from.
   const nlohmann::json first = readJson(processedFolder() / "transform.json");

@@ -319,6 +319,32 @@ TEST_F(Workbench, ReDetectionShowsTheOldRegistrationAsOutOfDateUntilRegisteredAg
   EXPECT_FALSE(win.w.registrationPanel()->reportText().contains("Out of date"));
 }
 
+TEST_F(Workbench, ARegistrationThatRanOutOfIterationsSaysSoAndOneThatSettledDoesNot) {
+  Document* doc = win.doc();
+  auto registerWith = [&](int iterations) {
+    PipelineParams p = doc->params();
+    p.registration.icpIterations = iterations;
+    doc->setParams(p, "ICP iterations");
+    ASSERT_TRUE(waitFor([&] { return idle(doc); }));
+    const int runs = doc->counters().registrations;
+    doc->requestRegistration(true);
+    ASSERT_TRUE(waitFor([&] { return idle(doc) && doc->counters().registrations > runs; }));
+  };
+  registerWith(1);
+  ASSERT_TRUE(doc->registration());
+  EXPECT_TRUE(doc->registration()->iterationCapHit);
+  EXPECT_FALSE(doc->registration()->converged);
+  QString text = win.w.registrationPanel()->reportText();
+  EXPECT_TRUE(text.contains("not converged")) << text.toStdString();
+  EXPECT_TRUE(text.contains("iteration cap hit")) << text.toStdString();
+  registerWith(RegistrationParams{}.icpIterations);
+  ASSERT_TRUE(doc->registration());
+  EXPECT_TRUE(doc->registration()->converged);
+  text = win.w.registrationPanel()->reportText();
+  EXPECT_FALSE(text.contains("not converged")) << text.toStdString();
+  EXPECT_FALSE(text.contains("cap hit")) << text.toStdString();
+}
+
 TEST_F(Workbench, AFailedDetectionIsNotShownUnderTheNewParameters) {
   Document* doc = win.doc();
   const std::size_t before = doc->detection()->clouds.tactile.size();
