@@ -43,3 +43,7 @@ if(ACTUATE_BUILD_GUI)
   target_link_libraries(bench_workbench PRIVATE actuate_gui Qt5::Test actuate_warnings)
   target_compile_definitions(bench_workbench PRIVATE ACTUATE_BENCH_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
 endif()
+
+# eval_transients: the paper's audio rule and the transient rule on short clicks (sim/ClickSession).
+add_executable(eval_transients eval_transients.cpp)
+target_link_libraries(eval_transients PRIVATE actuate_sim actuate_io actuate_warnings)

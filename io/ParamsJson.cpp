@@ -1,5 +1,6 @@
 #include "io/ParamsJson.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "io/JsonDetail.h"
@@ -43,7 +44,8 @@ void channelFromJson(const Json& obj, const std::string& path, const std::string
 // The detection object itself (path: its key prefix, "" or "detection.").
 void detectionFromJson(const Json& j, const std::string& path, const std::string& source,
                        DetectionParams& p) {
-  checkKeys(j, {"spectrogram", "audio", "tactile", "dense_tactile_cloud"}, path, source);
+  checkKeys(j, {"spectrogram", "audio", "tactile", "dense_tactile_cloud", "audio_rule", "transient"},
+            path, source);
   if (j.contains("spectrogram")) {
     const Json& s = j["spectrogram"];
     const std::string sp = path + "spectrogram.";
@@ -68,6 +70,24 @@ void detectionFromJson(const Json& j, const std::string& path, const std::string
   if (j.contains("audio")) channelFromJson(j["audio"], path + "audio.", source, p.audio);
   if (j.contains("tactile")) channelFromJson(j["tactile"], path + "tactile.", source, p.tactile);
   take(j, "dense_tactile_cloud", path, source, p.densePerCell);
+  // The audio rule (docs/detection.md, "Short sounds"): "paper" (the default) or "transient".
+  std::string rule = toString(p.audioRule);
+  take(j, "audio_rule", path, source, rule);
+  try {
+    p.audioRule = audioRuleFromString(rule);
+  } catch (const Error& e) {
+    throw FileError(source, 0, path + "audio_rule", e.what());
+  }
+  if (j.contains("transient")) {
+    const Json& t = j["transient"];
+    const std::string tp = path + "transient.";
+    checkKeys(t, {"n", "m"}, tp, source);
+    take(t, "n", tp, source, p.transient.n);
+    take(t, "m", tp, source, p.transient.m);
+    if (p.transient.n < 1) throw FileError(source, 0, tp + "n", "must be at least 1");
+    if (p.transient.m < p.transient.n)
+      throw FileError(source, 0, tp + "m", "must be at least n (" + std::to_string(p.transient.n) + ")");
+  }
 }
 
 void registrationFromJson(const Json& j, const std::string& path, const std::string& source,
@@ -199,6 +219,10 @@ Json detectionParamsToJsonValue(const DetectionParams& p) {
   j["audio"] = channelToJson(p.audio);
   j["tactile"] = channelToJson(p.tactile);
   j["dense_tactile_cloud"] = p.densePerCell;
+  j["audio_rule"] = toString(p.audioRule);
+  // The detector counts an m below n as n (the panel's spin boxes can hold that): written so,
+  // every file written reads back.
+  j["transient"] = {{"n", p.transient.n}, {"m", std::max(p.transient.m, p.transient.n)}};
   return j;
 }
 

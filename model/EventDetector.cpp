@@ -77,7 +77,25 @@ std::optional<std::size_t> firstRun(std::size_t rows, int n, DeviatesFn deviates
   int run = 0;
   for (std::size_t r = 0; r < rows; ++r) {
     run = deviates(r) ? run + 1 : 0;
-    if (run >= std::max(n, 1)) return r + 1 - static_cast<std::size_t>(std::max(n, 1));
+    if (run >= std::max(n, 1) + 1) return r + 1 - static_cast<std::size_t>(std::max(n, 1));  //BREAK5
+  }
+  return std::nullopt;
+}
+
+// The transient rule: the first window of m consecutive rows holding at least n deviating rows.
+// Returns the window's first and last deviating rows (the last is where the count reached n).
+template <typename DeviatesFn>
+std::optional<std::pair<std::size_t, std::size_t>> firstWindow(std::size_t rows, int n, int m,
+                                                               DeviatesFn deviates) {
+  n = std::max(n, 1);
+  m = std::max(m, n);
+  std::vector<std::size_t> hits;  // deviating rows, in order
+  for (std::size_t r = 0; r < rows; ++r) {
+    if (!deviates(r)) continue;
+    hits.push_back(r);
+    if (hits.size() < static_cast<std::size_t>(n)) continue;
+    const std::size_t first = hits[hits.size() - static_cast<std::size_t>(n)];
+    if (r - first < static_cast<std::size_t>(m)) return std::make_pair(first, r);
   }
   return std::nullopt;
 }
@@ -104,6 +122,16 @@ std::size_t lowerTime(const std::vector<double>& t, double x) {
 }
 
 }  // namespace
+
+std::string toString(AudioRule rule) {
+  return rule == AudioRule::Transient ? "transient" : "paper";
+}
+
+AudioRule audioRuleFromString(const std::string& s) {
+  if (s == "paper") return AudioRule::Paper;
+  if (s == "transient") return AudioRule::Transient;
+  throw Error("unknown audio rule '" + s + "' (paper, transient)");
+}
 
 int effectiveK(const ChannelDetectorParams& p, int channels) {
   if (p.k > 0) return std::min(p.k, channels);
@@ -351,9 +379,20 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
     auto frameDeviates = [&](std::size_t r) {
       return at.sorted[at.evidence[r] * bins + static_cast<std::size_t>(out.audioK - 1)] >= sigmaA;
     };
-    if (const auto run = firstRun(rows, params.audio.n, frameDeviates)) {
+    td.audioRule = params.audioRule;
+    if (params.audioRule == AudioRule::Transient) {
+      if (const auto w = firstWindow(rows, params.transient.n, params.transient.m, frameDeviates)) {
+        td.actuated = true;
+        td.actuationTime = S.frameTime(frameOf(w->first));
+        td.actuationEndTime = S.frameTime(frameOf(w->second));
+        td.actuationDeviatingFrames = std::max(1, params.transient.n);
+      }
+    } else if (const auto run = firstRun(rows, params.audio.n, frameDeviates)) {
       td.actuated = true;
       td.actuationTime = S.frameTime(frameOf(*run));
+      td.actuationEndTime =
+          S.frameTime(frameOf(*run + static_cast<std::size_t>(std::max(1, params.audio.n)) - 1));
+      td.actuationDeviatingFrames = std::max(1, params.audio.n);
     }
 
     // Tactile: the localization stage, per array.

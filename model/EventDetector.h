@@ -38,11 +38,30 @@ struct ChannelDetectorParams {
   }
 };
 
+// Which frames of deviating audio make an actuation event (docs/detection.md, "Short sounds").
+enum class AudioRule {
+  Paper,      // audio.n consecutive deviating frames: the paper's rule, the default
+  Transient,  // at least transient.n deviating frames among transient.m consecutive frames
+};
+std::string toString(AudioRule rule);                // "paper", "transient"
+AudioRule audioRuleFromString(const std::string& s);  // throws Error on an unknown name
+
+// The transient rule's numbers: n deviating frames within a window of m (m >= n >= 1). The
+// default, one frame, is an onset rule: with the 13.3 ms hop and 26.6 ms frame a 10 ms click
+// sounds in at most 3 frames, and in the second of them often too faintly (docs/detection.md).
+struct TransientRuleParams {
+  int n = 1;
+  int m = 1;
+  bool operator==(const TransientRuleParams& o) const { return n == o.n && m == o.m; }
+};
+
 struct DetectionParams {
   SpectrogramParams spectrogram;
   ChannelDetectorParams audio{2.5, -1, 5, true, 0.5, 0.5};
   ChannelDetectorParams tactile{2.5, -1, 5, true, 1.0, 1.0};
   bool densePerCell = false;  // T gets one point per deviating cell instead of one per touch
+  AudioRule audioRule = AudioRule::Paper;  // selectable per tool; the paper's rule by default
+  TransientRuleParams transient;           // used only by AudioRule::Transient
 };
 
 // k actually used for a detector with `channels` channels.
@@ -77,6 +96,12 @@ struct TrialDetection {
   int trial = 0;
   bool actuated = false;
   double actuationTime = std::numeric_limits<double>::quiet_NaN();
+  // The rule that decided (the parameters' audioRule) and, when it fired, its confirming window:
+  // frames [actuationTime's frame, actuationEndTime's frame] (n frames for the paper's rule; at
+  // most m for the transient rule, from its first to its last deviating frame).
+  AudioRule audioRule = AudioRule::Paper;
+  double actuationEndTime = std::numeric_limits<double>::quiet_NaN();
+  int actuationDeviatingFrames = 0;  // deviating frames in that window
   double firstFrameTime = 0;  // first frame of the actuation stage
   std::size_t firstFrame = 0;
   int k = 0;  // audio k used

@@ -12,7 +12,8 @@ namespace {
 
 void mix(std::vector<float>& out, const std::vector<float>& sound, double start, double rate) {
   const auto begin = static_cast<std::size_t>(std::max(0.0, std::round(start * rate)));
-  for (std::size_t i = 0; i < sound.size() && begin + i < out.size(); ++i) out[begin + i] += sound[i];
+  for (std::size_t i = 0; i < sound.size() && begin + i < out.size(); ++i)
+    out[begin + i] += sound[i];
 }
 
 }  // namespace
@@ -62,7 +63,8 @@ Session makeClickSession(const ClickSessionParams& p) {
     scene.motorRuns.push_back(run);
     scene.armMoves.push_back({t0 + 1.9, t0 + 2.5, rng.next()});
     const double handlingAt = trial.actuateStart + rng.uniform(0.02, 0.1);
-    sounds.push_back({handlingAt, synth.handlingSound(p.handlingGainDb + rng.uniform(-3, 3), rng.next())});
+    sounds.push_back(
+        {handlingAt, synth.handlingSound(p.handlingGainDb + rng.uniform(-3, 3), rng.next())});
     GroundTruthTrial gt;
     gt.trial = i;
     gt.touched = {"f3"};
@@ -70,7 +72,8 @@ Session makeClickSession(const ClickSessionParams& p) {
     const double clickAt = trial.actuateStart + rng.uniform(0.3, 0.8);
     const std::uint64_t clickSeed = rng.next();
     if (gt.actuated) {
-      const double gain = p.clickGainsDb[static_cast<std::size_t>(actuatedSoFar++) % p.clickGainsDb.size()];
+      const double gain =
+          p.clickGainsDb[static_cast<std::size_t>(actuatedSoFar++) % p.clickGainsDb.size()];
       sounds.push_back({clickAt, synth.shortClick(p.clickSeconds, gain, clickSeed)});
       gt.actuationTime = clickAt;
     }
@@ -87,7 +90,8 @@ Session makeClickSession(const ClickSessionParams& p) {
   // One array, constant but noisy, at 100 Hz; a fixed pose.
   const auto samples = static_cast<std::size_t>(scene.duration * 100);
   s.tactile.totalCells = array.cellCount();
-  for (std::size_t k = 0; k < samples; ++k) s.tactile.times.push_back(0.01 * static_cast<double>(k));
+  for (std::size_t k = 0; k < samples; ++k)
+    s.tactile.times.push_back(0.01 * static_cast<double>(k));
   s.tactile.values.resize(samples * static_cast<std::size_t>(array.cellCount()));
   for (auto& v : s.tactile.values) v = static_cast<float>(500.0 + rng.normal(0.0, 3.0));
   Pose pose;

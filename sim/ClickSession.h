@@ -16,13 +16,13 @@ namespace actuate {
 struct ClickSessionParams {
   int trials = 120;
   std::uint64_t seed = 1;
-  double clickSeconds = 0.02;                     // how long each click sounds
+  double clickSeconds = 0.02;                       // how long each click sounds
   std::vector<double> clickGainsDb{-24, -18, -12};  // relative to toolLevel, cycled over the
-                                                  // actuated trials in order
-  int unactuatedEvery = 4;         // trial i is not actuated when i % this == this - 1 (0: all are)
-  double handlingGainDb = -24;     // every trial's squeeze (relative to toolLevel), +- 3 dB
+                                                    // actuated trials in order
+  int unactuatedEvery = 4;      // trial i is not actuated when i % this == this - 1 (0: all are)
+  double handlingGainDb = -24;  // every trial's squeeze (relative to toolLevel), +- 3 dB
   double audioRate = 44100;
-  AudioSynthParams audio;          // sampleRate is overridden by audioRate
+  AudioSynthParams audio;  // sampleRate is overridden by audioRate
 };
 
 // Timeline per trial (s from its start t0 = 1.0 + 2.6 * i): localization [t0, t0+0.8), actuation

@@ -13,6 +13,10 @@ void DetectionOptions::add(CLI::App& cmd) {
   cmd.add_option("--audio-n", audioN_, "Audio: consecutive deviating frames (5)");
   cmd.add_option("--audio-background", audioBackground_, "Audio: background window, s (0.5)");
   cmd.add_flag("--audio-one-sided", audioOneSided_, "Audio: only louder counts as deviating");
+  cmd.add_option("--audio-rule", audioRule_,
+                 "Audio: paper (n consecutive deviating frames, the default) or transient (n of m)");
+  cmd.add_option("--transient-n", transientN_, "Audio, transient rule: deviating frames (1)");
+  cmd.add_option("--transient-m", transientM_, "Audio, transient rule: within this many frames (1)");
   cmd.add_option("--tactile-sigma", tactileSigma_, "Tactile: deviation threshold in sigmas (2.5)");
   cmd.add_option("--tactile-k", tactileK_, "Tactile: cells that must deviate (8 of 24)");
   cmd.add_option("--tactile-n", tactileN_, "Tactile: consecutive deviating samples (5)");
@@ -35,6 +39,9 @@ DetectionParams DetectionOptions::resolve(const DetectionParams& base) const {
   if (audioN_) set("audio", "n", *audioN_);
   if (audioBackground_) set("audio", "background_s", *audioBackground_);
   if (audioOneSided_) set("audio", "two_sided", false);
+  if (audioRule_) j["audio_rule"] = *audioRule_;
+  if (transientN_) set("transient", "n", *transientN_);
+  if (transientM_) set("transient", "m", *transientM_);
   if (tactileSigma_) set("tactile", "sigma", *tactileSigma_);
   if (tactileK_) set("tactile", "k", *tactileK_);
   if (tactileN_) set("tactile", "n", *tactileN_);

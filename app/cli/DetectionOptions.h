@@ -21,7 +21,8 @@ class DetectionOptions {
   std::optional<double> audioSigma_, tactileSigma_, audioBackground_, tactileBackground_;
   std::optional<int> audioK_, tactileK_, audioN_, tactileN_, bins_;
   std::optional<double> frame_, hop_;
-  std::optional<std::string> window_;
+  std::optional<std::string> window_, audioRule_;
+  std::optional<int> transientN_, transientM_;
   bool audioOneSided_ = false, tactileOneSided_ = false, dense_ = false;
 };
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,8 @@
 #include <sstream>
 
 #include "io/SessionReader.h"
+#include "io/SessionWriter.h"
+#include "sim/ClickSession.h"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -137,4 +140,45 @@ TEST_F(DetectCommand, BadParametersNameTheKey) {
   EXPECT_THAT(text, HasSubstr("bad.json: detection.audio.sigmaa: unknown parameter"));
   EXPECT_EQ(cli("detect --audio-n 0 " + (root_ / "s").string() + " --out " + (root_ / "y").string(), &text), 1);
   EXPECT_THAT(text, HasSubstr("audio.n: must be at least 1"));
+}
+
+// --audio-rule transient: a session of 20 ms clicks, which the paper's rule misses (5 frames in a
+// row) and the transient rule finds, trial by trial as the ground truth says.
+TEST_F(DetectCommand, AudioRuleFlagSelectsTheTransientRule) {
+  actuate::ClickSessionParams p;
+  p.trials = 12;
+  p.clickSeconds = 0.02;
+  p.clickGainsDb = {-12};
+  const actuate::Session s = actuate::makeClickSession(p);
+  actuate::writeSession(s, root_ / "clicks");
+  auto actuatedColumn = [](const fs::path& events) {
+    std::vector<std::string> out;
+    const auto rows = lines(events);
+    for (std::size_t i = 1; i < rows.size(); ++i) out.push_back(split(rows[i])[1]);
+    return out;
+  };
+  std::vector<std::string> truth;
+  for (const auto& t : s.groundTruth->trials) truth.push_back(t.actuated ? "1" : "0");
+  ASSERT_EQ(cli("detect --quiet " + (root_ / "clicks").string() + " --out " + (root_ / "paper").string()), 0);
+  const auto paper = actuatedColumn(root_ / "paper" / "events.csv");
+  EXPECT_EQ(std::count(paper.begin(), paper.end(), "1"), 0);
+  ASSERT_EQ(cli("detect --quiet --audio-rule transient " + (root_ / "clicks").string() + " --out " +
+                (root_ / "transient").string()), 0);
+  EXPECT_EQ(actuatedColumn(root_ / "transient" / "events.csv"), truth);
+  // The same through a params file, and n of m from the flags.
+  const fs::path params = root_ / "transient.json";
+  std::ofstream(params) << R"({"detection": {"audio_rule": "transient", "transient": {"n": 1, "m": 2}}})";
+  ASSERT_EQ(cli("detect --quiet --params " + params.string() + " " + (root_ / "clicks").string() +
+                " --out " + (root_ / "file").string()), 0);
+  EXPECT_EQ(actuatedColumn(root_ / "file" / "events.csv"), truth);
+  ASSERT_EQ(cli("detect --quiet --audio-rule transient --transient-n 3 --transient-m 3 " +
+                (root_ / "clicks").string() + " --out " + (root_ / "three").string()), 0);
+  const auto three = actuatedColumn(root_ / "three" / "events.csv");
+  EXPECT_LT(std::count(three.begin(), three.end(), "1"), std::count(truth.begin(), truth.end(), "1"));
+  std::string text;
+  EXPECT_EQ(cli("detect --audio-rule clicky " + (root_ / "clicks").string() + " --out " + (root_ / "z").string(), &text), 1);
+  EXPECT_THAT(text, HasSubstr("audio_rule: unknown audio rule 'clicky' (paper, transient)"));
+  EXPECT_EQ(cli("detect --audio-rule transient --transient-n 0 " + (root_ / "clicks").string() + " --out " +
+                (root_ / "z").string(), &text), 1);
+  EXPECT_THAT(text, HasSubstr("transient.n: must be at least 1"));
 }

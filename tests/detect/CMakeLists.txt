@@ -5,3 +5,5 @@ actuate_add_gtest(test_recorded_sounds SOURCES test_recorded_sounds.cpp LIBS act
 target_compile_definitions(test_recorded_sounds PRIVATE
   ACTUATE_PYTHON="/usr/bin/python3"
   ACTUATE_SOUNDS_DIR="/usr/share/sounds/freedesktop/stereo")
+# The audio rules (paper, transient) with their parameters' JSON and the short-click measurement.
+actuate_add_gtest(test_audio_rule SOURCES test_audio_rule.cpp LIBS actuate_sim actuate_io)
