@@ -38,6 +38,7 @@ TimelineTrial trialMarks(const Session& session, const EventDetector& prepared,
   const TrialDetection& td = result.trials[ti];
   m.actuated = td.actuated;
   m.actuationTime = td.actuationTime;
+  m.actuationEndTime = td.actuationEndTime;
   m.backgroundShort = td.backgroundShort;
   m.touches.resize(session.arrays.size());
   for (std::size_t a = 0; a < session.arrays.size(); ++a) {
@@ -138,6 +139,9 @@ TrialTimeline buildTrialTimeline(const Session& session, const EventDetector& pr
   tl.k = effectiveK(params.audio, S.bins);
   tl.sigma = params.audio.sigma;
   tl.n = params.audio.n;
+  tl.rule = params.audioRule;
+  tl.transientN = std::max(1, params.transient.n);
+  tl.transientM = std::max(tl.transientN, params.transient.m);
   const double duration = session.duration();
   if (wholeSession) {
     tl.trials.reserve(session.trials.size());

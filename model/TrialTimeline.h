@@ -41,6 +41,9 @@ struct TimelineTrial {
   std::vector<StageSpan> stages;
   bool actuated = false;
   double actuationTime = std::numeric_limits<double>::quiet_NaN();  // detected; NaN when none
+  // The last frame of the window that confirmed it (TrialDetection::actuationEndTime): the
+  // timeline shades [actuationTime, actuationEndTime] as the rule's window. NaN when none.
+  double actuationEndTime = std::numeric_limits<double>::quiet_NaN();
   std::vector<TimelineTouch> touches;  // one per array of Session::arrays
   // The audio detector's searched frames (the actuation stage's): per frame, how many bands
   // deviate by at least sigma (EventDetector::audioCounts), and the frame's centre time.
@@ -80,6 +83,9 @@ struct TrialTimeline {
   int k = 0;
   double sigma = 0;
   int n = 0;
+  // The audio rule that decided (DetectionParams::audioRule) and the transient rule's n of m.
+  AudioRule rule = AudioRule::Paper;
+  int transientN = 0, transientM = 0;
   // The chosen trial alone, or (wholeSession) every trial of the session in order.
   std::vector<TimelineTrial> trials;
 

@@ -46,6 +46,34 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent), nextMergeId
   addDouble(audio, "Audio sigma", 0.5, 10, 0.1, 2, [](PipelineParams& p) -> double& { return p.detection.audio.sigma; }, true);
   addInt(audio, "Audio k", -1, 4096, [](PipelineParams& p) -> int& { return p.detection.audio.k; }, "bins/3");
   addInt(audio, "Audio n", 1, 100, [](PipelineParams& p) -> int& { return p.detection.audio.n; });
+  {
+    // Which frames make an actuation event (docs/detection.md, "Short sounds"): the paper's n
+    // consecutive ones, or the transient rule's n of m, for tools whose sound is a short click.
+    const QString label = "Audio rule";
+    const QString tip =
+        "Paper: Audio n consecutive deviating frames (the paper's rule, the default). "
+        "Transient: at least Transient n deviating frames within Transient m consecutive frames "
+        "(default 1 of 1, a single frame; an m below n counts as n), for short actuation "
+        "sounds such as a flashlight's click, which sound in fewer than 5 frames.";
+    auto* box = new QComboBox(this);
+    box->setObjectName(label);
+    box->setToolTip(tip);
+    box->addItem("Paper: n consecutive frames", static_cast<int>(AudioRule::Paper));
+    box->addItem("Transient: n of m frames", static_cast<int>(AudioRule::Transient));
+    audio->addRow(label, box);
+    if (QWidget* name = audio->labelForField(box)) name->setToolTip(tip);
+    bindings_.push_back({label, box, [box](const PipelineParams& p) {
+                           box->setCurrentIndex(p.detection.audioRule == AudioRule::Transient ? 1 : 0);
+                         }});
+    connect(box, qOverload<int>(&QComboBox::currentIndexChanged), this, [this, label](int i) {
+      if (updating_) return;
+      params_.detection.audioRule = i == 1 ? AudioRule::Transient : AudioRule::Paper;
+      emitEdit(label);
+      endEdit(label);
+    });
+  }
+  addInt(audio, "Transient n", 1, 100, [](PipelineParams& p) -> int& { return p.detection.transient.n; });
+  addInt(audio, "Transient m", 1, 100, [](PipelineParams& p) -> int& { return p.detection.transient.m; });
   addDouble(audio, "Audio background s", 0.05, 10, 0.05, 2, [](PipelineParams& p) -> double& { return p.detection.audio.backgroundSeconds; });
   addBool(audio, "Audio one-sided", [](PipelineParams& p) -> bool& {
     // Stored as two-sided; the box reads the other way round (see emit/show below).
@@ -112,7 +140,7 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent), nextMergeId
   addInt(density, "Peak min evidence", 1, 100000, [](PipelineParams& p) -> int& { return p.density.peakMinEvidence; });
 
   auto* reset = new QPushButton("Reset to paper defaults", inner);
-  reset->setToolTip("sigma 2.5, k = channels/3, n = 5, backgrounds 0.5 s / 1.0 s, std floors "
+  reset->setToolTip("the paper's audio rule, sigma 2.5, k = channels/3, n = 5, backgrounds 0.5 s / 1.0 s, std floors "
                     "0.5 dB / 1.0 raw unit, 256 bins, 26.6 ms window every 13.3 ms, d = 6 cm, "
                     "and the registration defaults");
   connect(reset, &QPushButton::clicked, this, [this] {

@@ -614,6 +614,12 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
         p.fillRect(QRectF(x, spec.top(), 1, 6), detectionColor());
         continue;
       }
+      // The rule's confirming window, first to last frame: a bar along the spectrogram's foot
+      // (the counts strip below shows its frames' counts).
+      if (std::isfinite(t.actuationEndTime) && t.actuationEndTime > t.actuationTime) {
+        const double xe = std::floor(X(t.actuationEndTime));
+        p.fillRect(QRectF(x, spec.bottom() - 4, std::max(1.0, xe - x + 1), 4), detectionColor());
+      }
       p.fillRect(QRectF(x - 1, spec.top(), 2, spec.height()), detectionColor());
       p.fillRect(QRectF(x - 1, cr.top(), 2, cr.height()), withAlpha(detectionColor(), 200));
       labelled.push_back(&t);
@@ -621,7 +627,13 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
     double lastLabelRight = -1e9;
     for (const TimelineTrial* t : labelled) {
       const double x = std::floor(X(t->actuationTime));
-      const QString label = tr("actuation %1 s").arg(t->actuationTime, 0, 'f', 3);
+      const QString label =
+          tl.rule == AudioRule::Transient
+              ? tr("actuation %1 s (transient: %2 of %3)")
+                    .arg(t->actuationTime, 0, 'f', 3)
+                    .arg(tl.transientN)
+                    .arg(tl.transientM)
+              : tr("actuation %1 s (paper: %2 in a row)").arg(t->actuationTime, 0, 'f', 3).arg(tl.n);
       const double w = sfm.horizontalAdvance(label) + 8;
       double lx = x + 4;
       if (lx + w > spec.right()) lx = x - 4 - w;
@@ -642,10 +654,17 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
     p.drawText(QRectF(cr.right() + 4, yk - l.sfh / 2, l.size.width() - cr.right() - 4, l.sfh),
                Qt::AlignLeft | Qt::AlignVCenter, kLabel);
     const QString caption =
-        tr("Bands at least %1\u03c3 from the audio background, per frame of the actuation stage; "
-           "an actuation is %2 frames in a row with at least k")
-            .arg(tl.sigma)
-            .arg(tl.n);
+        tl.rule == AudioRule::Transient
+            ? tr("Bands at least %1\u03c3 from the audio background, per frame of the actuation "
+                 "stage; transient rule: an actuation is %2 of %3 consecutive frames with at "
+                 "least k")
+                  .arg(tl.sigma)
+                  .arg(tl.transientN)
+                  .arg(tl.transientM)
+            : tr("Bands at least %1\u03c3 from the audio background, per frame of the actuation "
+                 "stage; an actuation is %2 frames in a row with at least k")
+                  .arg(tl.sigma)
+                  .arg(tl.n);
     p.drawText(l.countCaption, Qt::AlignLeft | Qt::AlignVCenter,
                sfm.elidedText(caption, Qt::ElideRight, l.countCaption.width()));
   }

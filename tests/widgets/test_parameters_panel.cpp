@@ -5,6 +5,7 @@
 
 #include <QAbstractButton>
 #include <QAction>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QKeyEvent>
 #include <QKeySequence>
@@ -13,6 +14,7 @@
 #include <QMenuBar>
 #include <QSignalSpy>
 #include <QSlider>
+#include <QSpinBox>
 #include <QTest>
 #include <memory>
 #include <vector>
@@ -87,6 +89,42 @@ TEST_F(PanelTest, HasTheStandardDeviationFloorsWithTheirUnits) {
   EXPECT_DOUBLE_EQ(tactile->value(), 7.0);
   EXPECT_DOUBLE_EQ(audio->value(), DetectionParams{}.audio.stdFloor);
   EXPECT_EQ(edits.size(), 2u);  // showing emits nothing
+}
+
+TEST_F(PanelTest, AudioRuleIsSelectableAndResetGivesThePapersRule) {
+  auto* rule = qobject_cast<QComboBox*>(panel->editor("Audio rule"));
+  auto* n = qobject_cast<QSpinBox*>(panel->editor("Transient n"));
+  auto* m = qobject_cast<QSpinBox*>(panel->editor("Transient m"));
+  ASSERT_NE(rule, nullptr);
+  ASSERT_NE(n, nullptr);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(rule->currentIndex(), 0);  // the paper's rule shown by default
+  EXPECT_TRUE(rule->toolTip().contains("Transient")) << rule->toolTip().toStdString();
+  rule->setCurrentIndex(1);
+  ASSERT_EQ(edits.size(), 1u);
+  EXPECT_EQ(edits.back().what, "Audio rule");
+  EXPECT_EQ(edits.back().params.detection.audioRule, AudioRule::Transient);
+  EXPECT_EQ(edits.back().params.detection.audio.n, DetectionParams{}.audio.n);
+  m->setValue(4);
+  ASSERT_EQ(edits.size(), 2u);
+  EXPECT_EQ(edits.back().params.detection.transient.m, 4);
+  EXPECT_EQ(edits.back().params.detection.audioRule, AudioRule::Transient);
+  // setParams shows a project's rule without emitting.
+  PipelineParams shown;
+  shown.detection.audioRule = AudioRule::Transient;
+  shown.detection.transient = {2, 3};
+  panel->setParams(shown);
+  EXPECT_EQ(rule->currentIndex(), 1);
+  EXPECT_EQ(n->value(), 2);
+  EXPECT_EQ(m->value(), 3);
+  EXPECT_EQ(edits.size(), 2u);
+  QAbstractButton* reset = nullptr;
+  for (auto* b : panel->findChildren<QAbstractButton*>())
+    if (b->text() == "Reset to paper defaults") reset = b;
+  ASSERT_NE(reset, nullptr);
+  reset->click();
+  EXPECT_EQ(rule->currentIndex(), 0);
+  EXPECT_EQ(edits.back().params.detection.audioRule, AudioRule::Paper);
 }
 
 // Enter, re-detection, Enter again: two undo steps, so two merge ids.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <set>
 
@@ -108,6 +109,30 @@ TEST_F(TimelineViewTest, DetectedActuationIsAVerticalLine) {
   for (double y : {spec.center().y(), spec.bottom() - 4})
     EXPECT_EQ(pixelAt(img, x, y), TimelineView::detectionColor()) << describe(pixelAt(img, x, y));
   EXPECT_NE(pixelAt(img, x + 6, spec.center().y()), TimelineView::detectionColor());
+}
+
+TEST_F(TimelineViewTest, TheRulesConfirmingWindowIsABarAlongTheSpectrogramsFoot) {
+  const TimelineTrial& m = trial();
+  ASSERT_TRUE(m.actuated);
+  ASSERT_GT(m.actuationEndTime, m.actuationTime);
+  view->setCursorTime(view->timeline().t0);
+  const double x0 = std::floor(view->xAtTime(m.actuationTime));
+  const double x1 = std::floor(view->xAtTime(m.actuationEndTime));
+  ASSERT_GE(x1 - x0, 6) << "the window is too narrow to see at this size";
+  const QRectF spec = view->spectrogramRect();
+  const double y = spec.bottom() - 2;
+  const QImage marked = grabImage(*view);
+  for (double x : {x0 + 2, std::floor((x0 + x1) / 2), x1})
+    EXPECT_EQ(pixelAt(marked, x, y), TimelineView::detectionColor()) << x << ": " << describe(pixelAt(marked, x, y));
+  EXPECT_NE(pixelAt(marked, x1 + 3, y), TimelineView::detectionColor());
+  EXPECT_NE(pixelAt(marked, std::floor((x0 + x1) / 2), y - 6), TimelineView::detectionColor());
+  // The same timeline without a window: no bar.
+  TrialTimeline plain = view->timeline();
+  for (auto& t : plain.trials) t.actuationEndTime = std::numeric_limits<double>::quiet_NaN();
+  view->setTimeline(plain);
+  view->setCursorTime(view->timeline().t0);
+  const QImage unmarked = grabImage(*view);
+  EXPECT_NE(pixelAt(unmarked, std::floor((x0 + x1) / 2), y), TimelineView::detectionColor());
 }
 
 TEST_F(TimelineViewTest, ClickMovesTheCursorToTheTimeOfTheClickedColumn) {

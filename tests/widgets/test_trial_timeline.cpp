@@ -153,6 +153,37 @@ TEST(TrialTimeline, DetectedEventsAreTheResults) {
   EXPECT_GE(actuated, 2);
 }
 
+TEST(TrialTimeline, CarriesTheAudioRuleAndItsConfirmingWindow) {
+  const auto& d = simulatedDrill();
+  const Spectrogram& S = d.detector->spectrogram();
+  const double hop = S.hop / S.sampleRate;
+  // The paper's rule: the window is the run of n frames.
+  const TrialTimeline paper = buildTrialTimeline(d.session, *d.detector, d.params, d.result, testing::kShownTrial);
+  EXPECT_EQ(paper.rule, AudioRule::Paper);
+  ASSERT_TRUE(paper.current().actuated);
+  EXPECT_NEAR(paper.current().actuationEndTime - paper.current().actuationTime, (d.params.audio.n - 1) * hop, 1e-9);
+  // The transient rule, 2 of 4: the window the detection reports, and the rule's numbers.
+  DetectionParams params = d.params;
+  params.audioRule = AudioRule::Transient;
+  params.transient = {2, 4};
+  const DetectionResult result = d.detector->detect(params);
+  const TrialTimeline tl = buildTrialTimeline(d.session, *d.detector, params, result, testing::kShownTrial);
+  EXPECT_EQ(tl.rule, AudioRule::Transient);
+  EXPECT_EQ(tl.transientN, 2);
+  EXPECT_EQ(tl.transientM, 4);
+  const TrialDetection& td = result.trials[testing::kShownTrial];
+  ASSERT_TRUE(td.actuated);
+  EXPECT_TRUE(sameTime(tl.current().actuationEndTime, td.actuationEndTime));
+  EXPECT_GE(td.actuationEndTime - td.actuationTime, hop - 1e-9);
+  EXPECT_LE(td.actuationEndTime - td.actuationTime, 3 * hop + 1e-9);
+  // A trial without an event has no window.
+  for (std::size_t ti = 0; ti < d.session.trials.size(); ++ti) {
+    if (result.trials[ti].actuated) continue;
+    EXPECT_TRUE(std::isnan(
+        buildTrialTimeline(d.session, *d.detector, params, result, ti).current().actuationEndTime));
+  }
+}
+
 TEST(TrialTimeline, TrialSpectrogramIsEveryFrameOfTheSpan) {
   const auto& d = simulatedDrill();
   const Spectrogram& S = d.detector->spectrogram();
