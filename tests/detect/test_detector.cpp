@@ -391,3 +391,84 @@ TEST(AudioDetector, CountsReachTheLargestNumberOfBands) {
   EXPECT_TRUE(r.trials[0].actuated);
   EXPECT_DOUBLE_EQ(r.trials[0].actuationTime, S.frameTime(9));
 }
+
+// --- The paper's settings: 44.1 kHz, 26.6 ms frames every 13.3 ms, 256 bands, Hann ---
+
+namespace {
+constexpr double kPaperRate = 44100.0;
+constexpr std::size_t kPaperHop = 587;  // round(0.0133 * 44100); the frame is 1173 = 2 hops - 1
+
+// One trial (localization [1, 2), actuation [2, 4)) whose audio repeats every 587 samples: tones
+// at m * 44100 / 587 Hz (every band holds one or two), so every frame, being hop-aligned, holds
+// the same samples and has bit-identical band values: the background's std is the floor, its
+// mean each band's value exactly. Samples [a, b) are scaled by `gain`.
+Session paperSession(std::size_t a, std::size_t b, float gain) {
+  Session s = exactSession(4.0, {{0, 1.0, 2.0, 2.0, 4.0}}, kPaperRate);
+  Random rng(7);
+  std::vector<float> period(kPaperHop);
+  std::vector<double> phase(294);
+  for (auto& p : phase) p = rng.uniform(0, 2 * M_PI);
+  for (std::size_t i = 0; i < kPaperHop; ++i) {
+    double v = 0;
+    for (int m = 1; m < 294; ++m)
+      v += std::cos(2 * M_PI * m * double(i) / kPaperHop + phase[static_cast<std::size_t>(m)]);
+    period[i] = static_cast<float>(0.001 * v);
+  }
+  for (std::size_t i = 0; i < s.audio.samples.size(); ++i)
+    s.audio.samples[i] = period[i % kPaperHop] * (i >= a && i < b ? gain : 1.0f);
+  return s;
+}
+}  // namespace
+
+TEST(AudioDetectorPaperSettings, SigmaBoundaryIsExact) {
+  // Half a second raised by 10 dB. Frames wholly inside are identical, and so are the
+  // background's; a frame deviates exactly when its k-th largest |v - mean| / std, computed in
+  // float as the detector does, is >= sigma: at that value an event, one float step above none.
+  const std::size_t a = 2500 * kPaperHop / 13, b = a + 60 * kPaperHop;  // about 2.5 s to 3.3 s
+  Session s = paperSession(a, b, std::pow(10.0f, 0.5f));
+  DetectionParams p;  // the paper's spectrogram, Hann
+  EventDetector detector(s);
+  detector.prepare(p);
+  const Spectrogram& S = detector.spectrogram();
+  ASSERT_EQ(S.frameLength, 1173);
+  ASSERT_EQ(S.hop, 587);
+  ASSERT_EQ(S.fftSize, 1200);
+  const std::size_t inside = a / kPaperHop + 3, background = S.frameAtOrAfter(1.7);
+  std::vector<float> dev(256);
+  for (int band = 0; band < 256; ++band)
+    dev[static_cast<std::size_t>(band)] =
+        std::abs((S.frame(inside)[band] - S.frame(background)[band]) / static_cast<float>(p.audio.stdFloor));
+  std::sort(dev.begin(), dev.end(), std::greater<float>());
+  const float kth = dev[85];  // k = 86
+  ASSERT_GT(kth, 10.0f);      // 10 dB over a 0.5 dB floor: about 20 sigma
+  p.audio.sigma = kth;
+  const TrialDetection at = detector.detect(p).trials[0];
+  EXPECT_TRUE(at.actuated);
+  EXPECT_NEAR(at.actuationTime, S.frameTime(a / kPaperHop), 1.5 * kPaperHop / kPaperRate);
+  p.audio.sigma = std::nextafter(kth, std::numeric_limits<float>::infinity());
+  EXPECT_FALSE(detector.detect(p).trials[0].actuated);
+}
+
+TEST(AudioDetectorPaperSettings, NBoundaryIsExact) {
+  // Raised by 10 dB from 7 samples before the end of frame f0 - 1's window (where the Hann window
+  // is below 3e-4) to 6 samples into frame f1 + 1's: frames f0..f1 hold at least half the raised
+  // window energy (+7 dB or more: 14 sigma), f0 - 1 and f1 + 1 under 1e-7 of it. So exactly
+  // f1 - f0 + 1 frames deviate: 4 frames no event, 5 an event at frame f0.
+  const std::size_t f0 = 190;  // centre at 2.55 s, in the actuation stage
+  for (std::size_t frames : {4u, 5u, 6u}) {
+    const std::size_t f1 = f0 + frames - 1;
+    const std::size_t a = f0 * kPaperHop + 1166 - kPaperHop, b = (f1 + 1) * kPaperHop + 6;
+    Session s = paperSession(a, b, std::pow(10.0f, 0.5f));
+    EventDetector detector(s);
+    const DetectionResult r = detector.detect(DetectionParams{});
+    EXPECT_EQ(r.trials[0].actuated, frames >= 5) << frames << " frames";
+    if (frames >= 5) {
+      EXPECT_DOUBLE_EQ(r.trials[0].actuationTime, detector.spectrogram().frameTime(f0));
+    }
+    const auto counts = detector.audioCounts(0, DetectionParams{});
+    const std::size_t first = r.trials[0].firstFrame;
+    for (std::size_t f = first; f < first + counts.size(); ++f)
+      EXPECT_EQ(static_cast<int>(counts[f - first]) >= 86, f >= f0 && f <= f1)
+          << frames << " frames, frame " << f << ": " << counts[f - first] << " bands";
+  }
+}
