@@ -77,7 +77,7 @@ std::optional<std::size_t> firstRun(std::size_t rows, int n, DeviatesFn deviates
   int run = 0;
   for (std::size_t r = 0; r < rows; ++r) {
     run = deviates(r) ? run + 1 : 0;
-    if (run >= std::max(n, 1) + 1) return r + 1 - static_cast<std::size_t>(std::max(n, 1));  //BREAK5
+    if (run >= std::max(n, 1)) return r + 1 - static_cast<std::size_t>(std::max(n, 1));
   }
   return std::nullopt;
 }
