@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <numeric>
 
 #include "SyntheticSession.h"
@@ -398,16 +400,22 @@ namespace {
 constexpr double kPaperRate = 44100.0;
 constexpr std::size_t kPaperHop = 587;  // round(0.0133 * 44100); the frame is 1173 = 2 hops - 1
 
+// The phases of paperSession's tones (index m: the tone at m * 44100 / 587 Hz).
+std::vector<double> paperPhases() {
+  Random rng(7);
+  std::vector<double> phase(294);
+  for (auto& p : phase) p = rng.uniform(0, 2 * M_PI);
+  return phase;
+}
+
 // One trial (localization [1, 2), actuation [2, 4)) whose audio repeats every 587 samples: tones
 // at m * 44100 / 587 Hz (every band holds one or two), so every frame, being hop-aligned, holds
 // the same samples and has bit-identical band values: the background's std is the floor, its
 // mean each band's value exactly. Samples [a, b) are scaled by `gain`.
 Session paperSession(std::size_t a, std::size_t b, float gain) {
   Session s = exactSession(4.0, {{0, 1.0, 2.0, 2.0, 4.0}}, kPaperRate);
-  Random rng(7);
   std::vector<float> period(kPaperHop);
-  std::vector<double> phase(294);
-  for (auto& p : phase) p = rng.uniform(0, 2 * M_PI);
+  const std::vector<double> phase = paperPhases();
   for (std::size_t i = 0; i < kPaperHop; ++i) {
     double v = 0;
     for (int m = 1; m < 294; ++m)
@@ -436,8 +444,8 @@ TEST(AudioDetectorPaperSettings, SigmaBoundaryIsExact) {
   const std::size_t inside = a / kPaperHop + 3, background = S.frameAtOrAfter(1.7);
   std::vector<float> dev(256);
   for (int band = 0; band < 256; ++band)
-    dev[static_cast<std::size_t>(band)] =
-        std::abs((S.frame(inside)[band] - S.frame(background)[band]) / static_cast<float>(p.audio.stdFloor));
+    dev[static_cast<std::size_t>(band)] = std::abs(
+        (S.frame(inside)[band] - S.frame(background)[band]) / static_cast<float>(p.audio.stdFloor));
   std::sort(dev.begin(), dev.end(), std::greater<float>());
   const float kth = dev[85];  // k = 86
   ASSERT_GT(kth, 10.0f);      // 10 dB over a 0.5 dB floor: about 20 sigma
@@ -470,5 +478,132 @@ TEST(AudioDetectorPaperSettings, NBoundaryIsExact) {
     for (std::size_t f = first; f < first + counts.size(); ++f)
       EXPECT_EQ(static_cast<int>(counts[f - first]) >= 86, f >= f0 && f <= f1)
           << frames << " frames, frame " << f << ": " << counts[f - first] << " bands";
+  }
+}
+
+namespace {
+// Adds, from sample `from` to the end of the recording, tones in phase with paperSession's tones
+// m1..m2 (inclusive), raising each by `gainDb`. The sum still repeats every hop.
+void raiseHarmonics(Session& s, int m1, int m2, double gainDb, std::size_t from) {
+  const std::vector<double> phase = paperPhases();
+  const double extra = 0.001 * (std::pow(10.0, gainDb / 20.0) - 1.0);
+  std::vector<double> period(kPaperHop, 0.0);
+  for (std::size_t i = 0; i < kPaperHop; ++i)
+    for (int m = m1; m <= m2; ++m)
+      period[i] += extra * std::cos(2 * M_PI * m * double(i) / kPaperHop +
+                                    phase[static_cast<std::size_t>(m)]);
+  for (std::size_t i = from; i < s.audio.samples.size(); ++i)
+    s.audio.samples[i] += static_cast<float>(period[i % kPaperHop]);
+}
+
+// The 256 band levels (dB) of the frame starting at sample `start`, computed independently of
+// model/Spectrogram.cpp, in double, by a direct DFT, as Spectrogram.h defines them: 1173 samples
+// times the periodic Hann window, zero-padded to 1200, power |X_j|^2 / sum(w^2) for j = 0..600,
+// band floor(j * 512 / 1200) (the Nyquist bin into band 255), 10*log10(mean + 1e-12).
+std::vector<double> paperBandsDb(const std::vector<float>& x, std::size_t start) {
+  constexpr int L = 1173, N = 1200, bins = 256;
+  std::vector<std::complex<double>> twiddle(N);
+  for (int t = 0; t < N; ++t)
+    twiddle[static_cast<std::size_t>(t)] = std::polar(1.0, -2 * M_PI * t / N);
+  std::vector<double> xw(L);
+  double energy = 0;
+  for (int i = 0; i < L; ++i) {
+    const double w = 0.5 - 0.5 * std::cos(2 * M_PI * i / L);
+    energy += w * w;
+    xw[static_cast<std::size_t>(i)] = double(x[start + static_cast<std::size_t>(i)]) * w;
+  }
+  std::vector<double> sum(bins, 0.0);
+  std::vector<int> count(bins, 0);
+  for (int j = 0; j <= N / 2; ++j) {
+    std::complex<double> X = 0;
+    for (int i = 0; i < L; ++i)
+      X += xw[static_cast<std::size_t>(i)] * twiddle[static_cast<std::size_t>(i * j % N)];
+    const int b = std::min(bins - 1, j * 2 * bins / N);
+    sum[static_cast<std::size_t>(b)] += std::norm(X) / energy;
+    ++count[static_cast<std::size_t>(b)];
+  }
+  for (std::size_t b = 0; b < sum.size(); ++b) sum[b] = 10 * std::log10(sum[b] / count[b] + 1e-12);
+  return sum;
+}
+}  // namespace
+
+TEST(AudioDetectorPaperSettings, KBoundaryIsExact) {
+  // From 168 samples into frame 200's window (2.67 s, in the actuation stage) to the end of the
+  // recording, paperSession's tones m1..204 (about 8.1 to 15.3 kHz) are raised by 20 dB: with
+  // m1 = 108 that raises exactly 86 bands, with m1 = 109 exactly 85. The bands are found by an
+  // independent DFT: in the frames wholly inside the burst (201 on, all bit-identical) every band
+  // is more than 4 sigma from its background or less than 1 (measured: over 26 and under 0.13),
+  // so the count of deviating bands c does not hang on rounding. Frames 199 and 200 hold the
+  // onset (199 in its last 418 samples, its window 0.81 there; 200 from its 169th, 0.19): no
+  // clean split there, but their counts are what the DFT says too, every band at least 0.1 sigma
+  // off 2.5 (measured: 0.23; the DFT and the float FFT agree to 2e-5 sigma). The background frames
+  // repeat every hop, so they are bit-identical: each band's std is the floor, its mean the value.
+  // With k = c an event at the first frame of the first run of five frames with >= k bands; with
+  // k = c + 1 none (frames 199 and 200 may reach c + 1, but never five in a row).
+  constexpr std::size_t f0 = 200, onset = f0 * kPaperHop + 168;
+  for (const int m1 : {108, 109}) {
+    Session s = paperSession(0, 0, 1.0f);
+    raiseHarmonics(s, m1, 204, 20.0, onset);
+    DetectionParams p;  // the paper's settings: sigma 2.5, k = 86 of 256 bands, n = 5, Hann
+    EventDetector detector(s);
+    detector.prepare(p);
+    const Spectrogram& S = detector.spectrogram();
+    ASSERT_EQ(S.frameLength, 1173);
+    ASSERT_EQ(S.hop, 587);
+    ASSERT_EQ(S.fftSize, 1200);
+    ASSERT_EQ(S.frames, 299u);
+    const std::size_t b0 = S.frameAtOrAfter(2.0 - p.audio.backgroundSeconds),
+                      b1 = S.frameAtOrAfter(2.0);
+    ASSERT_EQ(b1, 150u);
+    for (std::size_t f = b0; f < b1; ++f)
+      for (int band = 0; band < 256; ++band) ASSERT_EQ(S.frame(f)[band], S.frame(b0)[band]) << f;
+
+    // Expected counts from the independent DFT.
+    const std::vector<double> background = paperBandsDb(s.audio.samples, b0 * kPaperHop);
+    const auto expectedCount = [&](std::size_t f, double margin, bool inside) {
+      const std::vector<double> v = paperBandsDb(s.audio.samples, f * kPaperHop);
+      int c = 0;
+      for (int band = 0; band < 256; ++band) {
+        const double z = std::abs(v[static_cast<std::size_t>(band)] -
+                                  background[static_cast<std::size_t>(band)]) /
+                         p.audio.stdFloor;
+        if (inside)
+          EXPECT_TRUE(z > 4.0 || z < 1.0)
+              << "tones " << m1 << "..204, frame " << f << ", band " << band << ": z " << z;
+        else
+          EXPECT_GT(std::abs(z - p.audio.sigma), margin)
+              << "tones " << m1 << "..204, frame " << f << ", band " << band;
+        c += z >= p.audio.sigma ? 1 : 0;
+      }
+      return c;
+    };
+    const int c = expectedCount(f0 + 1, 0, true);
+    const int c199 = expectedCount(f0 - 1, 0.1, false), c200 = expectedCount(f0, 0.1, false);
+    ASSERT_EQ(c, m1 == 108 ? 86 : 85);  // the design
+
+    // The detector counts exactly those bands in every frame of the stage.
+    const std::vector<std::uint32_t> counts = detector.audioCounts(0, p);
+    ASSERT_EQ(counts.size(), S.frames - b1);
+    for (std::size_t f = b1; f < S.frames; ++f) {
+      const int want = f < f0 - 1 ? 0 : f == f0 - 1 ? c199 : f == f0 ? c200 : c;
+      EXPECT_EQ(static_cast<int>(counts[f - b1]), want) << "tones " << m1 << "..204, frame " << f;
+    }
+
+    // k = c: an event at the first frame from which every frame has >= c bands; k = c + 1: none.
+    for (const int k : {c, c + 1}) {
+      p.audio.k = k;
+      const TrialDetection t = detector.detect(p).trials[0];
+      const std::size_t first = c200 < k ? f0 + 1 : c199 < k ? f0 : f0 - 1;
+      EXPECT_EQ(t.actuated, k == c) << "k " << k << ", c " << c;
+      EXPECT_EQ(t.k, k);
+      if (k == c) {
+        EXPECT_DOUBLE_EQ(t.actuationTime, S.frameTime(first)) << "k " << k;
+      }
+    }
+    // The default k (86): an event with 86 bands, none with 85.
+    p.audio.k = -1;
+    const DetectionResult r = detector.detect(p);
+    EXPECT_EQ(r.audioK, 86);
+    EXPECT_EQ(r.trials[0].actuated, c >= 86) << "c " << c;
   }
 }
