@@ -68,6 +68,7 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent), nextMergeId
     connect(box, qOverload<int>(&QComboBox::currentIndexChanged), this, [this, label](int i) {
       if (updating_) return;
       params_.detection.audioRule = i == 1 ? AudioRule::Transient : AudioRule::Paper;
+      enableRuleFields();
       emitEdit(label);
       endEdit(label);
     });
@@ -276,7 +277,15 @@ void ParametersPanel::setParams(const PipelineParams& params) {
     const QSignalBlocker block(b.editor);
     b.show(params_);
   }
+  enableRuleFields();
   updating_ = false;
+}
+
+void ParametersPanel::enableRuleFields() {
+  const bool transient = params_.detection.audioRule == AudioRule::Transient;
+  if (QWidget* w = editor("Audio n")) w->setEnabled(!transient);
+  if (QWidget* w = editor("Transient n")) w->setEnabled(transient);
+  if (QWidget* w = editor("Transient m")) w->setEnabled(transient);
 }
 
 QWidget* ParametersPanel::editor(const QString& label) const {

@@ -40,6 +40,8 @@ class ParametersPanel : public QWidget {
   bool eventFilter(QObject* watched, QEvent* event) override;
 
  private:
+  // The audio rule's own fields are editable only under that rule (the others' are unused).
+  void enableRuleFields();
   struct Binding {
     QString label;
     QWidget* editor;

@@ -99,12 +99,21 @@ TEST_F(PanelTest, AudioRuleIsSelectableAndResetGivesThePapersRule) {
   ASSERT_NE(n, nullptr);
   ASSERT_NE(m, nullptr);
   EXPECT_EQ(rule->currentIndex(), 0);  // the paper's rule shown by default
+  // Each rule's own fields are editable only under it.
+  QWidget* paperN = panel->editor("Audio n");
+  ASSERT_NE(paperN, nullptr);
+  EXPECT_TRUE(paperN->isEnabled());
+  EXPECT_FALSE(n->isEnabled());
+  EXPECT_FALSE(m->isEnabled());
   EXPECT_TRUE(rule->toolTip().contains("Transient")) << rule->toolTip().toStdString();
   rule->setCurrentIndex(1);
   ASSERT_EQ(edits.size(), 1u);
   EXPECT_EQ(edits.back().what, "Audio rule");
   EXPECT_EQ(edits.back().params.detection.audioRule, AudioRule::Transient);
   EXPECT_EQ(edits.back().params.detection.audio.n, DetectionParams{}.audio.n);
+  EXPECT_FALSE(paperN->isEnabled());
+  EXPECT_TRUE(n->isEnabled());
+  EXPECT_TRUE(m->isEnabled());
   m->setValue(4);
   ASSERT_EQ(edits.size(), 2u);
   EXPECT_EQ(edits.back().params.detection.transient.m, 4);
@@ -125,6 +134,8 @@ TEST_F(PanelTest, AudioRuleIsSelectableAndResetGivesThePapersRule) {
   reset->click();
   EXPECT_EQ(rule->currentIndex(), 0);
   EXPECT_EQ(edits.back().params.detection.audioRule, AudioRule::Paper);
+  EXPECT_TRUE(paperN->isEnabled());
+  EXPECT_FALSE(n->isEnabled());
 }
 
 // Enter, re-detection, Enter again: two undo steps, so two merge ids.
