@@ -1,6 +1,8 @@
 #pragma once
 // Sessions built in code with exactly known content, for detector tests.
 #include <cmath>
+#include <numeric>
+#include <vector>
 
 #include "model/Random.h"
 #include "model/Session.h"
@@ -55,6 +57,16 @@ inline Session exactSession(double seconds, std::vector<Trial> trials, double ra
   s.trials = std::move(trials);
   return s;
 }
+
+// Bands first .. first + count - 1.
+inline std::vector<int> bandRange(int first, int count) {
+  std::vector<int> b(static_cast<std::size_t>(count));
+  std::iota(b.begin(), b.end(), first);
+  return b;
+}
+
+// One trial: localization [1, 2), actuation [2, 4); 4 s of recording.
+inline Session oneTrial() { return exactSession(4.0, {{0, 1.0, 2.0, 2.0, 4.0}}); }
 
 // Adds tones in phase with the background in `bands`, raising each by `gainDb`, over samples
 // [begin, end).

@@ -35,15 +35,6 @@ DetectionParams exactParams(AudioRule rule = AudioRule::Paper, int n = 1, int m 
   return p;
 }
 
-std::vector<int> bandRange(int first, int count) {
-  std::vector<int> b(static_cast<std::size_t>(count));
-  std::iota(b.begin(), b.end(), first);
-  return b;
-}
-
-// One trial: localization [1, 2), actuation [2, 4); 4 s of recording.
-Session oneTrial() { return exactSession(4.0, {{0, 1.0, 2.0, 2.0, 4.0}}); }
-
 // All bands raised so that exactly frames f0 .. f0 + frames - 1 deviate (frames >= 2: with
 // frames overlapping by half, every sample lies in two of them). Frame f covers samples
 // [f H, f H + 2 H): the burst starts a quarter hop after frame f0 - 1 ends and ends a quarter hop

@@ -23,15 +23,6 @@ DetectionParams exactParams() {
   return p;
 }
 
-std::vector<int> bandRange(int first, int count) {
-  std::vector<int> b(static_cast<std::size_t>(count));
-  std::iota(b.begin(), b.end(), first);
-  return b;
-}
-
-// One trial: localization [1, 2), actuation [2, 4); 4 s of recording.
-Session oneTrial() { return exactSession(4.0, {{0, 1.0, 2.0, 2.0, 4.0}}); }
-
 // A burst of all bands that overlaps exactly `frames` frames, starting with frame f0: each
 // boundary sits half a hop inside or outside a frame, so no frame overlaps it by a sliver.
 void addBurst(Session& s, std::size_t f0, int frames) {
