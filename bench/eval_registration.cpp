@@ -11,10 +11,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "model/DensityEstimator.h"
+#include "model/Error.h"
 #include "model/Pipeline.h"
 #include "model/Random.h"
 #include "sim/SessionSimulator.h"
@@ -102,10 +104,20 @@ int main(int argc, char** argv) {
       const Eigen::Matrix4d truth = session.groundTruth->modelFromRobot;
       Pipeline pipeline(session, P);
       pipeline.detect(DetectionParams{});
-      const RegistrationResult a = pipeline.registerEvents(rp);
+      // A registration that refuses (SAC-IA without a hypothesis) counts as a failure, with
+      // its reason, and the seeded run still goes ahead.
+      RegistrationResult a;
+      std::string refused;
+      try {
+        a = pipeline.registerEvents(rp);
+      } catch (const Error& e) {
+        refused = e.what();
+        a.transform.setConstant(std::numeric_limits<double>::quiet_NaN());
+      }
       const double ar = rotationErrorDeg(a.transform, truth), at = translationError(a.transform, truth);
-      autoOk += (ar <= 5 && at <= 0.01) ? 1 : 0;
+      autoOk += (refused.empty() && ar <= 5 && at <= 0.01) ? 1 : 0;
       autoSeconds += a.seconds;
+      if (!refused.empty()) std::printf("%-10s %5d | automatic refused: %s\n", name.c_str(), seed, refused.c_str());
       Random rng(static_cast<std::uint64_t>(1000 + seed));
       ManualSeed ms;
       ms.transform = perturb(truth, 15, 0.03, rng);
