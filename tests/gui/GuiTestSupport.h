@@ -43,7 +43,9 @@ inline const fs::path& sessionFolder() {
   return folder;
 }
 
-inline bool waitFor(const std::function<bool()>& done, int ms = 60000) {
+// The default wait only catches a hang: it is generous because under the sanitizers, with the
+// other core running tests, one project load has taken over a minute (a 60 s wait failed in CI).
+inline bool waitFor(const std::function<bool()>& done, int ms = 180000) {
   QElapsedTimer t;
   t.start();
   while (!done()) {
@@ -57,9 +59,8 @@ inline bool waitFor(const std::function<bool()>& done, int ms = 60000) {
 inline void openAndWait(MainWindow& w, const fs::path& folder) {
   QSignalSpy loaded(&w, &MainWindow::sessionLoaded);
   w.openSession(QString::fromStdString(folder.string()));
-  // Generous: under the sanitizers on two loaded cores a first load has taken over a minute.
-  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }, 180000)) << "session did not load";
-  ASSERT_TRUE(waitFor([&] { return !w.document()->busy() && w.document()->density(); }, 180000))
+  ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << "session did not load";
+  ASSERT_TRUE(waitFor([&] { return !w.document()->busy() && w.document()->density(); }))
       << "pipeline did not finish";
 }
 

@@ -325,7 +325,7 @@ TEST_F(MainWindowTest, AMillionFaceModelLoadsInTheBackgroundAndStopCancelsIt) {
   EXPECT_EQ(window->document()->modelCloud().size(), points);
   // Not stopped, it loads.
   window->openModel(QString::fromStdString(big.string()));
-  ASSERT_TRUE(waitFor([&] { return loaded.count() == 1; }, 120000));
+  ASSERT_TRUE(waitFor([&] { return loaded.count() == 1; }));
   EXPECT_EQ(window->document()->modelMesh()->triangles.size(), 1002528u);
 }
 

@@ -66,7 +66,7 @@ void processProject(const fs::path& file, const fs::path& out, Eigen::Matrix4d& 
   QProcess cli;
   cli.start(ACTUATE_CLI, {"process", "--project", QString::fromStdString(file.string()), "--out",
                           QString::fromStdString(out.string()), "--quiet"});
-  ASSERT_TRUE(cli.waitForFinished(120000));
+  ASSERT_TRUE(cli.waitForFinished(180000));
   ASSERT_EQ(cli.exitCode(), 0) << cli.readAllStandardError().toStdString();
   transform = readTransformFile(out / "transform.json");
 }
@@ -515,7 +515,7 @@ TEST(CommandLine, ActuateOpensAProjectGivenOnTheCommandLine) {
   env.insert("XDG_CONFIG_HOME", QString::fromStdString((workDir() / "config").string()));
   gui.setProcessEnvironment(env);
   gui.start(ACTUATE_GUI, {QString::fromStdString(file.string()), "--quit-after-load"});
-  ASSERT_TRUE(gui.waitForFinished(120000));
+  ASSERT_TRUE(gui.waitForFinished(180000));
   EXPECT_EQ(gui.exitCode(), 0) << gui.readAllStandardError().toStdString();
 }
 
