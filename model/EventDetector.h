@@ -120,12 +120,24 @@ struct CloudPoint {
   int trial = 0;
   int array = -1;
   double time = 0;
+  // The object's outward surface normal at the point, robot frame: the array's -z at `time`
+  // (session format: the array's +z points into what it touches). Zero when unknown.
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
+// A point an array passed through before it touched: outside the object.
+struct FreeSpacePoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // robot frame
+  int trial = 0;
+  int array = -1;
+  double time = 0;
 };
 
 struct EventClouds {
   std::vector<CloudPoint> tactile;  // T
   std::vector<CloudPoint> positive; // A+
   std::vector<CloudPoint> negative; // A-
+  std::vector<FreeSpacePoint> freeSpace;  // approach paths (registration's free-space term)
 };
 
 struct DetectionResult {

@@ -266,13 +266,21 @@ bool nearlyCollinear(const Eigen::Matrix3Xd& m) {
 }  // namespace
 
 std::string toString(RegistrationParams::Method m) {
-  return m == RegistrationParams::Method::Icp ? "icp" : "sac-ia+icp";
+  switch (m) {
+    case RegistrationParams::Method::Icp: return "icp";
+    case RegistrationParams::Method::Global: return "global";
+    case RegistrationParams::Method::FpcsIcp: return "fpcs+icp";
+    case RegistrationParams::Method::SacIaIcp: break;
+  }
+  return "sac-ia+icp";
 }
 
 RegistrationParams::Method methodFromString(const std::string& s) {
   if (s == "icp") return RegistrationParams::Method::Icp;
   if (s == "sac-ia+icp" || s == "sac-ia") return RegistrationParams::Method::SacIaIcp;
-  throw Error("unknown registration method '" + s + "' (sac-ia+icp, icp)");
+  if (s == "global") return RegistrationParams::Method::Global;
+  if (s == "fpcs+icp" || s == "fpcs") return RegistrationParams::Method::FpcsIcp;
+  throw Error("unknown registration method '" + s + "' (global, sac-ia+icp, fpcs+icp, icp)");
 }
 
 struct Registration::Internals {
@@ -566,6 +574,13 @@ Refined Registration::Internals::refine(Cloud::Ptr src, const Eigen::Matrix4d& s
 RegistrationResult Registration::align(const PointCloud& source, const RegistrationParams& params,
                                        const Eigen::Matrix4d* seed,
                                        const std::function<bool(double)>& progress) {
+  return align(RegistrationInput{source, {}}, params, seed, progress);
+}
+
+RegistrationResult Registration::align(const RegistrationInput& input, const RegistrationParams& params,
+                                       const Eigen::Matrix4d* seed,
+                                       const std::function<bool(double)>& progress) {
+  const PointCloud& source = input.contacts;
   const auto t0 = std::chrono::steady_clock::now();
   if (!d_->targetFull) throw Error("registration has no target cloud");
   checkCloud(source, "the source cloud");
@@ -703,6 +718,12 @@ void Registration::Internals::measure(const PointCloud& source, const Eigen::Mat
 
 RegistrationResult Registration::score(const PointCloud& source, const Eigen::Matrix4d& transform,
                                        const RegistrationParams& params) {
+  return score(RegistrationInput{source, {}}, transform, params);
+}
+
+RegistrationResult Registration::score(const RegistrationInput& input, const Eigen::Matrix4d& transform,
+                                       const RegistrationParams& params) {
+  const PointCloud& source = input.contacts;
   const auto t0 = std::chrono::steady_clock::now();
   if (!d_->targetFull) throw Error("registration has no target cloud");
   checkCloud(source, "the source cloud");

@@ -1,11 +1,15 @@
 #pragma once
 // Registration of the event cloud C (robot frame) onto the model cloud P (model frame): SAC-IA
-// with FPFH features, then ICP (the paper's method), or ICP alone from a manual seed. The result
-// maps robot-frame points into the model frame. PCL stays inside Registration.cpp.
+// with FPFH features, then ICP (the paper's method), a global search over every pose scored on
+// the model's distance field (contacts, contact normals, free space), or ICP alone from a manual
+// seed. Every method returns its distinct hypotheses within the noise and the directions the
+// contacts leave unconstrained. The result maps robot-frame points into the model frame. PCL
+// stays inside Registration.cpp.
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,8 +18,31 @@
 namespace actuate {
 
 struct RegistrationParams {
-  enum class Method { SacIaIcp, Icp };
+  enum class Method { SacIaIcp, Icp, Global, FpcsIcp };
   Method method = Method::SacIaIcp;
+  // --- Global search (method Global; docs/registration.md) ---
+  // Rotations of the coarse SO(3) set (super-Fibonacci); each is tried at translations on a grid
+  // of globalTranslationStep over the model's extent, the best poses are refined on the
+  // distance field and the globalCandidates best distinct ones go through ICP.
+  int globalRotations = 4608;
+  double globalTranslationStep = 0.03;  // m
+  int globalCandidates = 8;
+  double fieldVoxel = 0.003;  // m, the distance field's voxel (cached per model and voxel)
+  // Terms of the score beyond the contacts' distances, each separately switchable. Normals:
+  // each contact's normal (the array's -z at the touch) against the model's normal there,
+  // weight * (1 - cos) in units of the truncation distance squared. Free space: the array
+  // positions on the way to a touch lie outside the object; a pose that puts them inside pays
+  // weight * depth^2 (truncated), averaged over them. Both need a model with normals.
+  bool useNormals = true;
+  bool useFreeSpace = true;
+  double normalWeight = 0.5;
+  double freeSpaceWeight = 1.0;
+  // --- Hypotheses and unconstrained directions (every method) ---
+  // A direction is reported as unconstrained when the pose can move along it by more than
+  // this without the score rising above the noise: the accuracy a registration must reach.
+  double unconstrainedRotationDeg = 5.0;
+  double unconstrainedTranslation = 0.01;  // m
+  int maxHypotheses = 8;
   // Features (SAC-IA). Radii suit hand-held tools (10-30 cm) and the sparse event cloud.
   double normalRadius = 0.025;       // m, normals of C (P keeps its face normals)
   double featureRadius = 0.05;       // m, FPFH support; must exceed normalRadius
@@ -73,8 +100,31 @@ struct RegistrationParams {
   std::uint64_t seed = 1;        // SAC-IA's random draws: same seed, same result
 };
 
-std::string toString(RegistrationParams::Method m);  // "sac-ia+icp" or "icp"
+// "sac-ia+icp", "icp", "global" or "fpcs+icp"
+std::string toString(RegistrationParams::Method m);
 RegistrationParams::Method methodFromString(const std::string& s);  // throws Error
+
+// A distinct pose whose score is within the noise of the best (best first).
+struct PoseHypothesis {
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();
+  double cost = 0;            // mean truncated squared point-to-surface distance of C (m^2)
+  double inlierFraction = 0;  // share of C within inlierDistance of the surface
+  double normalCost = 0;      // mean (1 - cos) between contact and model normals (0 if unused)
+  double freeSpaceCost = 0;   // mean truncated squared depth of free-space points (m^2)
+  double objective = 0;       // what ranks hypotheses: cost plus the weighted terms (m^2)
+};
+
+// A motion the contacts do not pin down, in the model frame: a rotation about `axis` through
+// `point`, or a translation along `axis`. `range` is how far (degrees or metres) the pose moves
+// along it, either way, before the score rises above the noise; empty when it never does
+// within the search (a full turn, or the model's extent).
+struct UnconstrainedDirection {
+  enum class Type { Rotation, Translation };
+  Type type = Type::Translation;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  std::optional<double> range;
+};
 
 struct RegistrationResult {
   Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();  // source -> target frame
@@ -101,6 +151,25 @@ struct RegistrationResult {
   bool correctionRefused = false;
   double seconds = 0;
   std::string message;        // what happened, for the user
+  // --- Every method: one scorer (the distance field), so that results compare ---
+  double cost = 0;    // of `transform`: mean truncated squared point-to-surface distance, m^2
+  double noise = 0;   // objective rise that counts as significant (2 standard errors), m^2
+  std::vector<PoseHypothesis> hypotheses;  // best first; hypotheses[0].transform == transform
+  std::vector<UnconstrainedDirection> unconstrained;
+  bool confident = false;  // one hypothesis and no unconstrained direction
+  std::string initialFrom;  // "global search", "sac-ia", "fpcs", "seed", "identity"
+  bool usedNormals = false;    // contact normals entered the score
+  bool usedFreeSpace = false;  // free-space points entered the score
+  int freeSpacePoints = 0;
+  double fieldSeconds = 0;  // building the model's distance field (0 when cached)
+};
+
+// What a session offers registration beyond the contact points: `contacts.normals` (robot frame,
+// the object's outward surface normal at each contact, i.e. the array's -z; a zero vector where
+// unknown; empty when none) and points the arrays passed through before touching.
+struct RegistrationInput {
+  PointCloud contacts;
+  std::vector<Eigen::Vector3d> freeSpace;
 };
 
 // Registration against one target, whose normals, thinning, features and search tree are
@@ -119,10 +188,18 @@ class Registration {
   RegistrationResult align(const PointCloud& source, const RegistrationParams& params,
                            const Eigen::Matrix4d* seed = nullptr,
                            const std::function<bool(double)>& progress = {});
+  // The same with contact normals and free space (used by the global search and the scorer).
+  RegistrationResult align(const RegistrationInput& input, const RegistrationParams& params,
+                           const Eigen::Matrix4d* seed = nullptr,
+                           const std::function<bool(double)>& progress = {});
   // The figures of `transform` (source -> target) as it is, without moving it: fitness, inlier
   // RMSE and inlier fraction measured as align() measures them, for a transform made by hand or
   // stored in a project. Needs setTarget(); no SAC-IA or ICP figures (they stay 0).
   RegistrationResult score(const PointCloud& source, const Eigen::Matrix4d& transform,
+                           const RegistrationParams& params);
+  // The same, with normals and free space in the score and its hypothesis and unconstrained
+  // directions analysed (a stored transform says what it leaves open, too).
+  RegistrationResult score(const RegistrationInput& input, const Eigen::Matrix4d& transform,
                            const RegistrationParams& params);
   // How often the target's features were computed (to check the cache).
   int targetFeatureComputations() const;

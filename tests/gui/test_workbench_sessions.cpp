@@ -515,7 +515,18 @@ TEST(CommandLine, ActuateOpensAProjectGivenOnTheCommandLine) {
   env.insert("XDG_CONFIG_HOME", QString::fromStdString((workDir() / "config").string()));
   gui.setProcessEnvironment(env);
   gui.start(ACTUATE_GUI, {QString::fromStdString(file.string()), "--quit-after-load"});
-  ASSERT_TRUE(gui.waitForFinished(180000));
+  if (!gui.waitForFinished(180000)) {
+    // It hung once in CI under the sanitizers and never here: say where each thread was.
+    QProcess gdb;
+    gdb.start("gdb", {"-batch", "-p", QString::number(gui.processId()), "-ex", "thread apply all bt 25"});
+    const bool dumped = gdb.waitForFinished(120000);
+    gui.kill();
+    gui.waitForFinished(10000);
+    FAIL() << "actuate " << file.string() << " --quit-after-load did not finish in 180 s\n"
+           << "stderr:\n" << gui.readAllStandardError().toStdString() << "\nthreads"
+           << (dumped ? "" : " (gdb did not finish or is not installed)") << ":\n"
+           << gdb.readAllStandardOutput().toStdString();
+  }
   EXPECT_EQ(gui.exitCode(), 0) << gui.readAllStandardError().toStdString();
 }
 
