@@ -338,6 +338,38 @@ std::vector<std::uint32_t> EventDetector::tactileCounts(std::size_t trial, std::
   return out;
 }
 
+namespace {
+
+// The object's outward surface normal under an array at `pose`: the array's -z (session format:
+// its +z points from the sensing face into what it touches), robot frame.
+Eigen::Vector3d outwardNormal(const Pose& pose) {
+  return -(pose.rotation.normalized() * Eigen::Vector3d::UnitZ());
+}
+
+// The recorded positions of `track` in [begin, end) that FreeSpaceParams keeps, in time order.
+void appendFreeSpace(const PoseTrack& track, double begin, double end, const FreeSpaceParams& p,
+                     int trial, int array, std::vector<FreeSpacePoint>& out) {
+  if (!(end > begin) || p.maxPerArrayTrial <= 0) return;
+  const Eigen::Vector3d endPosition = track.at(end).position;
+  const auto& times = track.times();
+  const auto& poses = track.poses();
+  const auto lo = static_cast<std::size_t>(
+      std::lower_bound(times.begin(), times.end(), begin) - times.begin());
+  const auto hi = static_cast<std::size_t>(
+      std::lower_bound(times.begin(), times.end(), end) - times.begin());
+  std::vector<FreeSpacePoint> kept;
+  for (std::size_t i = hi; i-- > lo;) {
+    const Eigen::Vector3d& q = poses[i].position;
+    if (!q.allFinite() || (q - endPosition).norm() < p.margin) continue;
+    if (!kept.empty() && (q - kept.back().position).norm() < p.spacing) continue;
+    kept.push_back({q, trial, array, times[i]});
+    if (static_cast<int>(kept.size()) >= p.maxPerArrayTrial) break;
+  }
+  out.insert(out.end(), kept.rbegin(), kept.rend());
+}
+
+}  // namespace
+
 DetectionResult EventDetector::detect(const DetectionParams& params,
                                       const std::function<bool(double)>& progress) {
   prepare(params, progress);
@@ -438,12 +470,15 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
       const Pose pose = poseIt != session_.poses.end() ? poseIt->second.at(touch.time) : Pose{};
       touch.pointRobot = pose.apply(touch.centroidLocal);
       if (!localizes[a]) continue;
+      const Eigen::Vector3d normal =
+          poseIt != session_.poses.end() ? outwardNormal(pose) : Eigen::Vector3d::Zero();
       if (params.densePerCell) {
         for (int cell : touch.cells)
           out.clouds.tactile.push_back({pose.apply(layout.cellCentre(cell)), trial.index,
-                                        static_cast<int>(a), touch.time});
+                                        static_cast<int>(a), touch.time, normal});
       } else {
-        out.clouds.tactile.push_back({touch.pointRobot, trial.index, static_cast<int>(a), touch.time});
+        out.clouds.tactile.push_back(
+            {touch.pointRobot, trial.index, static_cast<int>(a), touch.time, normal});
       }
     }
 
@@ -467,8 +502,25 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
       }
       const auto poseIt = session_.poses.find(layout.name);
       const Pose pose = poseIt != session_.poses.end() ? poseIt->second.at(trial.actuateStart) : Pose{};
-      CloudPoint p{pose.apply(local), trial.index, actuationArray, trial.actuateStart};
+      CloudPoint p{pose.apply(local), trial.index, actuationArray, trial.actuateStart,
+                   poseIt != session_.poses.end() ? outwardNormal(pose) : Eigen::Vector3d::Zero()};
       (td.actuated ? out.clouds.positive : out.clouds.negative).push_back(p);
+    }
+
+    // Free space: every array's path from localize_start to its touch (or the trial's latest
+    // touch, or localize_end), the positions near its end left out (FreeSpaceParams).
+    double latestTouch = std::numeric_limits<double>::quiet_NaN();
+    for (const ArrayTouch& touch : td.touches)
+      if (touch.touched && !(touch.time <= latestTouch)) latestTouch = touch.time;
+    for (std::size_t a = 0; a < session_.arrays.size(); ++a) {
+      const auto poseIt = session_.poses.find(session_.arrays[a].name);
+      if (poseIt == session_.poses.end() || poseIt->second.empty()) continue;
+      const ArrayTouch& touch = td.touches[a];
+      const double end = touch.touched              ? touch.time
+                         : std::isfinite(latestTouch) ? latestTouch
+                                                      : trial.localizeEnd;
+      appendFreeSpace(poseIt->second, trial.localizeStart, end, params.freeSpace, trial.index,
+                      static_cast<int>(a), out.clouds.freeSpace);
     }
   }
   if (progress) progress(1.0);

@@ -55,6 +55,22 @@ struct TransientRuleParams {
   bool operator==(const TransientRuleParams& o) const { return n == o.n && m == o.m; }
 };
 
+// Free-space points (EventClouds::freeSpace): the array centres' recorded positions on the way
+// to a trial's touch. An array's path ends at its own touch time, or (an array that did not
+// touch: it may still have been pressed against the tool undetected) at the trial's latest
+// touch, or at localize_end when nothing touched. Only positions at least `margin` from the
+// array's position at that end are kept (a pressed-in or undetected contact stays out), thinned
+// so that consecutive kept points lie at least `spacing` apart, walking back from the end (the
+// points nearest the surface first), at most `maxPerArrayTrial` of them.
+struct FreeSpaceParams {
+  double margin = 0.01;     // m
+  double spacing = 0.005;   // m
+  int maxPerArrayTrial = 20;
+  bool operator==(const FreeSpaceParams& o) const {
+    return margin == o.margin && spacing == o.spacing && maxPerArrayTrial == o.maxPerArrayTrial;
+  }
+};
+
 struct DetectionParams {
   SpectrogramParams spectrogram;
   ChannelDetectorParams audio{2.5, -1, 5, true, 0.5, 0.5};
@@ -62,6 +78,7 @@ struct DetectionParams {
   bool densePerCell = false;  // T gets one point per deviating cell instead of one per touch
   AudioRule audioRule = AudioRule::Paper;  // selectable per tool; the paper's rule by default
   TransientRuleParams transient;           // used only by AudioRule::Transient
+  FreeSpaceParams freeSpace;               // EventClouds::freeSpace
 };
 
 // k actually used for a detector with `channels` channels.

@@ -8,9 +8,23 @@ namespace actuate {
 
 PointCloud combinedEventCloud(const EventClouds& clouds) {
   PointCloud c;
+  bool anyNormal = false;
   for (const auto* part : {&clouds.tactile, &clouds.positive, &clouds.negative})
-    for (const auto& p : *part) c.points.push_back(p.position);
+    for (const auto& p : *part) {
+      c.points.push_back(p.position);
+      c.normals.push_back(p.normal);
+      anyNormal = anyNormal || p.normal != Eigen::Vector3d::Zero();
+    }
+  if (!anyNormal) c.normals.clear();
   return c;
+}
+
+RegistrationInput registrationInput(const EventClouds& clouds) {
+  RegistrationInput input;
+  input.contacts = combinedEventCloud(clouds);
+  input.freeSpace.reserve(clouds.freeSpace.size());
+  for (const auto& f : clouds.freeSpace) input.freeSpace.push_back(f.position);
+  return input;
 }
 
 std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& points,
@@ -50,7 +64,7 @@ const RegistrationResult& Pipeline::registerEvents(const RegistrationParams& par
                                                    const Progress& progress) {
   requireModel("registering the events");
   if (!detection_) throw Error("detect events before registering them");
-  const PointCloud c = combinedEventCloud(detection_->clouds);
+  const RegistrationInput c = registrationInput(detection_->clouds);
   pairFit_.reset();
   if (!seed.pairs.empty()) {
     pairFit_ = fitRigidFromPairs(seed.pairs);
@@ -69,7 +83,7 @@ const RegistrationResult& Pipeline::useTransform(const Eigen::Matrix4d& transfor
   if (!detection_) throw Error("detect events before registering them");
   pairFit_.reset();
   registration_ =
-      registrationEngine_.score(combinedEventCloud(detection_->clouds), transform, params);
+      registrationEngine_.score(registrationInput(detection_->clouds), transform, params);
   densityStale_ = true;
   return *registration_;
 }

@@ -30,8 +30,13 @@ struct ManualSeed {
   bool empty() const { return !transform && pairs.empty(); }
 };
 
-// C = T u A+ u A-, in the robot frame.
+// C = T u A+ u A-, in the robot frame. Its normals are the points' contact normals (the
+// object's outward normal, the array's -z at the point's time), a zero vector where a point's is
+// unknown; empty when no point's is known (then the cloud has no normals at all).
 PointCloud combinedEventCloud(const EventClouds& clouds);
+// What registration gets from the clouds: C with its contact normals (combinedEventCloud) and
+// the free-space points' positions.
+RegistrationInput registrationInput(const EventClouds& clouds);
 // Points of a cloud mapped by a 4x4 transform.
 std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& points,
                                              const Eigen::Matrix4d& transform);
@@ -47,7 +52,8 @@ class Pipeline {
   ~Pipeline();
 
   const DetectionResult& detect(const DetectionParams& params, const Progress& progress = {});
-  // Registers C onto P: SAC-IA + ICP, or ICP from the seed when one is given. Needs detect().
+  // Registers C onto P (registrationInput: contacts with normals and free space) by the
+  // parameters' method, or ICP from the seed when one is given. Needs detect().
   const RegistrationResult& registerEvents(const RegistrationParams& params,
                                            const ManualSeed& seed = {},
                                            const Progress& progress = {});

@@ -38,7 +38,7 @@ bool sameDetection(const DetectionParams& a, const DetectionParams& b) {
     return x.sigma == y.sigma && x.k == y.k && x.n == y.n && x.sameBackground(y);
   };
   return same(a.audio, b.audio) && same(a.tactile, b.tactile) && a.densePerCell == b.densePerCell &&
-         a.audioRule == b.audioRule && a.transient == b.transient &&
+         a.audioRule == b.audioRule && a.transient == b.transient && a.freeSpace == b.freeSpace &&
          a.spectrogram.bins == b.spectrogram.bins &&
          a.spectrogram.frameSeconds == b.spectrogram.frameSeconds &&
          a.spectrogram.hopSeconds == b.spectrogram.hopSeconds &&
@@ -391,7 +391,9 @@ void Document::startRegister() {
   registerCancel_ = std::make_shared<std::atomic<bool>>(false);
   auto engine = registrar_;
   const RegistrationParams params = params_.registration;
-  const PointCloud source = combinedEventCloud(detection_->clouds);
+  // The input Pipeline gives registration (contacts with normals, free space): the GUI and the
+  // CLI register the same data.
+  const RegistrationInput source = registrationInput(detection_->clouds);
   std::optional<Eigen::Matrix4d> seed;
   if (registerStart_ == Start::Current) seed = transform_;
   if (registerStart_ == Start::Seed) seed = registerSeed_;
@@ -434,7 +436,7 @@ void Document::startScore() {
   scorePending_ = false;
   auto engine = registrar_;
   const RegistrationParams params = params_.registration;
-  const PointCloud source = combinedEventCloud(detection_->clouds);
+  const RegistrationInput source = registrationInput(detection_->clouds);
   const Eigen::Matrix4d transform = transform_;
   runJob<RegistrationResult>(
       Job::Score, [=] { return engine->ready().score(source, transform, params); },

@@ -7,3 +7,5 @@ target_compile_definitions(test_recorded_sounds PRIVATE
   ACTUATE_SOUNDS_DIR="/usr/share/sounds/freedesktop/stereo")
 # The audio rules (paper, transient) with their parameters' JSON and the short-click measurement.
 actuate_add_gtest(test_audio_rule SOURCES test_audio_rule.cpp LIBS actuate_sim actuate_io)
+# Contact normals and free space of the event clouds, on built and simulated sessions.
+actuate_add_gtest(test_contact_geometry SOURCES test_contact_geometry.cpp LIBS actuate_sim)
