@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <ostream>
 
 #include "SyntheticSession.h"
 #include "model/EventDetector.h"
@@ -258,6 +259,10 @@ struct SimCase {
   int trials;
 };
 
+void PrintTo(const SimCase& c, std::ostream* os) {
+  *os << c.tool << " seed " << c.seed << ", " << c.trials << " trials";
+}
+
 class SimulatedContactGeometry : public ::testing::TestWithParam<SimCase> {};
 
 TEST_P(SimulatedContactGeometry, FreeSpaceOutsideAndNormalsAgreeAtTheTruePose) {
@@ -320,10 +325,11 @@ TEST_P(SimulatedContactGeometry, FreeSpaceOutsideAndNormalsAgreeAtTheTruePose) {
   EXPECT_EQ(inside, 0);
   EXPECT_GE(compared, c.trials);
   EXPECT_GE(underInside, 0.95 * compared);  // the winding number tells inside from outside
-  // The arrays' -z is the surface normal up to the forward-kinematics rotation bias (a degree or
-  // two) and the face nearest a contact on an edge: mean 1 - cos under 0.01 (8 degrees), none
-  // facing away.
-  EXPECT_LT(mean, 0.01);
+  // The arrays' -z is the surface normal up to the forward-kinematics rotation bias (about a
+  // degree): measured mean 1 - cos 0.5e-4 to 1e-4 (0.6 to 0.8 deg), max 5e-4 (1.8 deg) over
+  // 3 seeds of each tool. Bounds: mean under 1e-3 (2.6 deg), max under 5e-3 (5.7 deg).
+  EXPECT_LT(mean, 1e-3);
+  EXPECT_LT(worst, 5e-3);
   EXPECT_EQ(facingAway, 0);
 }
 
