@@ -24,6 +24,8 @@
 #include <optional>
 
 #include "Error.h"
+#include "GlobalSearch.h"
+#include "PoseAnalysis.h"
 #include "Random.h"
 
 namespace actuate {
@@ -296,6 +298,24 @@ struct Registration::Internals {
   pcl::KdTreeFLANN<pcl::FPFHSignature33>::Ptr featureTree;
   int featureComputations = 0;
   std::function<void(const SacDraw&)> observer;
+  // The distance field of the target, for one voxel size.
+  std::optional<DistanceField> field;
+  double fieldVoxel = 0;
+
+  // Builds the field if the voxel changed; returns the seconds it took (0 when cached).
+  double prepareField(const RegistrationParams& params) {
+    const double voxel = params.fieldVoxel > 0 ? params.fieldVoxel : 0.003;
+    if (field && fieldVoxel == voxel) return 0;
+    DistanceFieldParams fp;
+    fp.voxel = voxel;
+    field = DistanceField::build(target, fp);
+    fieldVoxel = voxel;
+    return field->buildSeconds();
+  }
+  // Hypotheses, cost, noise, unconstrained directions and confidence of `result`, the first
+  // candidate being the method's choice.
+  void analyse(const ScoreTerms& terms, const ScoreSettings& s, std::vector<Eigen::Matrix4d> candidates,
+               const RegistrationParams& params, RegistrationResult& result) const;
 
   void prepareFeatures(const RegistrationParams& params);
   // SAC-IA's error of `t`: sum over C of min(d^2 / threshold^2, 1), d the distance to the
@@ -314,6 +334,47 @@ struct Registration::Internals {
                RegistrationResult& result) const;
 };
 
+namespace {
+
+ScoreTerms termsOf(const RegistrationInput& input) {
+  ScoreTerms t;
+  t.contacts = input.contacts.points;
+  if (input.contacts.hasNormals()) {
+    t.normals = input.contacts.normals;
+    for (auto& n : t.normals) {
+      const double len = n.norm();
+      n = std::isfinite(len) && len > 1e-9 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+    }
+  }
+  for (const auto& q : input.freeSpace)
+    if (q.allFinite()) t.freeSpace.push_back(q);
+  return t;
+}
+
+}  // namespace
+
+void Registration::Internals::analyse(const ScoreTerms& terms, const ScoreSettings& s,
+                                      std::vector<Eigen::Matrix4d> candidates,
+                                      const RegistrationParams& params, RegistrationResult& result) const {
+  if (candidates.empty() || candidates.front() != result.transform)
+    candidates.insert(candidates.begin(), result.transform);
+  result.hypotheses = selectHypotheses(*field, terms, candidates, s, params.maxHypotheses, true);
+  const PoseScore best = scorePose(*field, terms, result.transform, s);
+  result.cost = best.cost;
+  result.noise = noiseOf(best, s);
+  result.usedNormals = s.useNormals;
+  result.usedFreeSpace = s.useFreeSpace;
+  result.freeSpacePoints = s.useFreeSpace ? static_cast<int>(terms.freeSpace.size()) : 0;
+  result.unconstrained = unconstrainedDirections(*field, terms, result.transform, s,
+                                                 params.unconstrainedRotationDeg,
+                                                 params.unconstrainedTranslation);
+  result.confident = result.hypotheses.size() == 1 && result.unconstrained.empty();
+  if (result.hypotheses.size() > 1 || !result.unconstrained.empty())
+    result.message += "; not confident: " + std::to_string(result.hypotheses.size()) +
+                      " hypothesis(es) within the noise, " + std::to_string(result.unconstrained.size()) +
+                      " unconstrained direction(s)";
+}
+
 Registration::Registration() : d_(std::make_unique<Internals>()) {}
 Registration::~Registration() = default;
 
@@ -329,6 +390,7 @@ void Registration::setTarget(const PointCloud& target) {
   d_->targetFull = toPcl(target);
   d_->targetNormals = target.hasNormals();
   d_->featureKey.reset();
+  d_->field.reset();
   d_->targetTree.reset(new pcl::KdTreeFLANN<pcl::PointNormal>);
   d_->targetTree->setInputCloud(d_->targetFull);
   d_->icpTree.reset(new SearchTree);
@@ -599,8 +661,44 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
   std::iota(all.begin(), all.end(), 0);
   const double unbounded = std::numeric_limits<double>::infinity();
 
+  // One scorer for every method: the target's distance field.
+  result.fieldSeconds = d_->prepareField(params);
+  const ScoreTerms terms = termsOf(input);
+  const ScoreSettings settings = scoreSettings(params, *d_->field, terms);
+  std::vector<Eigen::Matrix4d> tried;  // every candidate's result, for the hypotheses
+
   Refined best;
-  if (seed || params.method == RegistrationParams::Method::Icp) {
+  if (!seed && params.method == RegistrationParams::Method::Global) {
+    GlobalSearchStats stats;
+    const auto poses = globalSearch(*d_->field, terms, params, settings, params.globalCandidates, &stats,
+                                    [&](double f) { return !progress || progress(0.05 + 0.6 * f); });
+    if (poses.empty()) throw Error("the global search found no pose");
+    // Each pose as the field refined it and after ICP; the lowest objective wins (ICP ignores
+    // normals and free space, so it may slide a right pose into a wrong one).
+    double bestObjective = unbounded;
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      const Refined r = d_->refine(src, poses[i], params);
+      for (const Eigen::Matrix4d& t : {r.transform, poses[i]}) {
+        const double o = scorePose(*d_->field, terms, t, settings).objective;
+        tried.push_back(t);
+        if (o < bestObjective) {
+          bestObjective = o;
+          best = r;
+          best.transform = t;
+          result.initial = poses[i];
+        }
+      }
+      report(0.65 + 0.3 * double(i + 1) / poses.size());
+    }
+    result.candidates = static_cast<int>(poses.size());
+    result.initialFrom = "global search";
+    result.message = "global search (" + std::to_string(stats.rotations) + " rotations x " +
+                     std::to_string(stats.translations) + " translations, " +
+                     std::to_string(result.candidates) + " candidates through ICP; " +
+                     (settings.useNormals ? "normals" : "no normals") + ", " +
+                     (settings.useFreeSpace ? "free space" : "no free space") +
+                     (input.freeSpace.empty() ? " (none given)" : "") + ")";
+  } else if (seed || params.method == RegistrationParams::Method::Icp) {
     if (seed && !seed->allFinite()) throw Error("the seed transform is not finite");
     result.initial = seed ? *seed : Eigen::Matrix4d::Identity();
     result.message = seed ? "ICP from the given seed" : "ICP from the identity";
@@ -627,6 +725,7 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
     bool anyWithinLimits = false;
     for (std::size_t i = 0; i < starts.size(); ++i) {
       const Refined r = d_->refine(src, starts[i], params);
+      tried.push_back(r.transform);
       const bool within = !seed || withinLimits(r.transform, *seed, params);
       const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
       // A result within the correction limits beats any beyond them; then the lower error.
@@ -638,6 +737,9 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
       report(0.1 + 0.85 * double(i + 1) / starts.size());
     }
     result.candidates = static_cast<int>(starts.size());
+    result.initialFrom = seed ? "seed" : "identity";
+  } else if (params.method == RegistrationParams::Method::FpcsIcp) {
+    throw Error("fpcs+icp is not built into this version yet");
   } else {
     if (!(params.featureRadius > params.normalRadius))
       throw Error("the feature radius must exceed the normal radius");
@@ -655,6 +757,7 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
     double bestError = unbounded;
     for (std::size_t i = 0; i < hypotheses.size(); ++i) {
       const Refined r = d_->refine(src, hypotheses[i].transform, params);
+      tried.push_back(r.transform);
       const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
       if (i == 0 || e < bestError) {
         bestError = e;
@@ -664,6 +767,7 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
       report(0.7 + 0.25 * double(i + 1) / hypotheses.size());
     }
     result.candidates = static_cast<int>(hypotheses.size());
+    result.initialFrom = "sac-ia";
     result.message = "SAC-IA then ICP (" + std::to_string(result.candidates) + " candidates)";
   }
   // The transform returned is the one that was ranked: all the stages' work, also when the
@@ -692,6 +796,8 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
 
   d_->measure(source, result.transform, params.inlierDistance, result);
   result.sacError = d_->error(source.points, all, result.transform, threshold, unbounded);
+  report(0.97);
+  d_->analyse(terms, settings, tried, params, result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report(1.0);
   return result;
@@ -733,6 +839,10 @@ RegistrationResult Registration::score(const RegistrationInput& input, const Eig
   result.initial = transform;
   d_->measure(source, transform, params.inlierDistance, result);
   result.message = "the transform was scored as given (no SAC-IA, no ICP)";
+  result.initialFrom = "stored";
+  result.fieldSeconds = d_->prepareField(params);
+  const ScoreTerms terms = termsOf(input);
+  d_->analyse(terms, scoreSettings(params, *d_->field, terms), {}, params, result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

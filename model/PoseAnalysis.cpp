@@ -1,0 +1,350 @@
+#include "PoseAnalysis.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <cstdio>
+#include <cstdlib>
+
+namespace actuate {
+
+namespace {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+Eigen::Vector3d apply(const Eigen::Matrix4d& t, const Eigen::Vector3d& p) {
+  return t.topLeftCorner<3, 3>() * p + t.topRightCorner<3, 1>();
+}
+
+double meanOf(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+// Standard error of the mean of v.
+double standardError(const std::vector<double>& v) {
+  if (v.size() < 2) return 0;
+  const double m = meanOf(v);
+  double ss = 0;
+  for (double x : v) ss += (x - m) * (x - m);
+  return std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+}
+
+Eigen::Vector3d centroidOf(const std::vector<Eigen::Vector3d>& pts, const Eigen::Matrix4d& t) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) c += apply(t, p);
+  return pts.empty() ? c : Eigen::Vector3d(c / static_cast<double>(pts.size()));
+}
+
+}  // namespace
+
+Eigen::Matrix4d screwMotion(const Eigen::Vector3d& axis, const Eigen::Vector3d& point, double radians,
+                            const Eigen::Vector3d& along) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(radians, axis.normalized()).toRotationMatrix();
+  m.topLeftCorner<3, 3>() = r;
+  m.topRightCorner<3, 1>() = point - r * point + along;
+  return m;
+}
+
+ScoreSettings scoreSettings(const RegistrationParams& params, const DistanceField& field,
+                            const ScoreTerms& terms) {
+  ScoreSettings s;
+  s.truncation = params.inlierDistance > 0 ? params.inlierDistance : 0.01;
+  s.inlierDistance = s.truncation;
+  bool anyNormal = false;
+  for (const auto& n : terms.normals) anyNormal = anyNormal || n.squaredNorm() > 0.25;
+  s.useNormals = params.useNormals && anyNormal && terms.normals.size() == terms.contacts.size();
+  s.useFreeSpace = params.useFreeSpace && !terms.freeSpace.empty() && field.isSigned();
+  s.normalWeight = std::max(0.0, params.normalWeight);
+  s.freeSpaceWeight = std::max(0.0, params.freeSpaceWeight);
+  const double q = 0.25 * field.voxel();
+  s.floor = q * q;
+  return s;
+}
+
+PoseScore scorePose(const DistanceField& field, const ScoreTerms& terms, const Eigen::Matrix4d& t,
+                    const ScoreSettings& s) {
+  PoseScore out;
+  const double tau2 = s.truncation * s.truncation;
+  const Eigen::Matrix3d r = t.topLeftCorner<3, 3>();
+  out.perContact.resize(terms.contacts.size());
+  int inliers = 0, normalCount = 0;
+  double cost = 0, normalSum = 0;
+  for (std::size_t i = 0; i < terms.contacts.size(); ++i) {
+    const Eigen::Vector3d p = apply(t, terms.contacts[i]);
+    const double d = field.distance(p);
+    const double point = std::min(d * d, tau2);
+    cost += point;
+    if (std::abs(d) <= s.inlierDistance) ++inliers;
+    double e = point;
+    if (s.useNormals && terms.normals[i].squaredNorm() > 0.25) {
+      double gap = 1.0;  // an outlier's normal says nothing: it pays as a perpendicular one
+      if (std::abs(d) <= s.truncation) {
+        const Eigen::Vector3d& n = field.normal(field.nearestIndex(p));
+        const double c = n.dot(r * terms.normals[i]);
+        gap = 1.0 - (field.isSigned() ? c : std::abs(c));
+        normalSum += gap;
+        ++normalCount;
+      }
+      e += s.normalWeight * tau2 * gap;
+    }
+    out.perContact[i] = e;
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(terms.contacts.size()));
+  out.cost = cost / n;
+  out.inlierFraction = inliers / n;
+  out.normalCost = normalCount ? normalSum / normalCount : 0.0;
+  double fs = 0;
+  if (s.useFreeSpace) {
+    for (const auto& q : terms.freeSpace) {
+      const double depth = std::max(0.0, -field.distance(apply(t, q)) - s.freeSpaceMargin);
+      fs += std::min(depth * depth, tau2);
+    }
+    out.freeSpaceCost = fs / static_cast<double>(terms.freeSpace.size());
+  }
+  out.objective = meanOf(out.perContact) + s.freeSpaceWeight * out.freeSpaceCost;
+  return out;
+}
+
+double noiseOf(const PoseScore& best, const ScoreSettings& s) {
+  return std::max(2.0 * standardError(best.perContact), s.floor);
+}
+
+bool withinNoise(const PoseScore& best, const PoseScore& other, const ScoreSettings& s) {
+  std::vector<double> delta(best.perContact.size());
+  for (std::size_t i = 0; i < delta.size(); ++i) delta[i] = other.perContact[i] - best.perContact[i];
+  const double diff = meanOf(delta) + s.freeSpaceWeight * (other.freeSpaceCost - best.freeSpaceCost);
+  return diff <= std::max(2.0 * standardError(delta), s.floor);
+}
+
+double displacement(const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix4d& a,
+                    const Eigen::Matrix4d& b) {
+  double sum = 0;
+  for (const auto& p : points) sum += (apply(a, p) - apply(b, p)).squaredNorm();
+  return points.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(points.size()));
+}
+
+std::vector<PoseHypothesis> selectHypotheses(const DistanceField& field, const ScoreTerms& terms,
+                                             const std::vector<Eigen::Matrix4d>& candidates,
+                                             const ScoreSettings& s, int max, bool firstIsChosen) {
+  struct Scored {
+    Eigen::Matrix4d t;
+    PoseScore score;
+  };
+  std::vector<Scored> all;
+  for (const auto& c : candidates)
+    if (c.allFinite()) all.push_back({c, scorePose(field, terms, c, s)});
+  std::stable_sort(all.begin() + (firstIsChosen && !all.empty() ? 1 : 0), all.end(),
+                   [](const Scored& a, const Scored& b) { return a.score.objective < b.score.objective; });
+  std::vector<PoseHypothesis> out;
+  std::vector<const Scored*> kept;
+  for (const auto& c : all) {
+    // Every candidate is tested: the paired test is not monotone in the objective.
+    if (!kept.empty() && !withinNoise(kept.front()->score, c.score, s)) continue;
+    bool distinct = true;
+    for (const Scored* k : kept)
+      if (displacement(terms.contacts, k->t, c.t) <= s.inlierDistance) distinct = false;
+    if (!distinct) continue;
+    kept.push_back(&c);
+    PoseHypothesis h;
+    h.transform = c.t;
+    h.cost = c.score.cost;
+    h.inlierFraction = c.score.inlierFraction;
+    h.normalCost = c.score.normalCost;
+    h.freeSpaceCost = c.score.freeSpaceCost;
+    h.objective = c.score.objective;
+    out.push_back(h);
+    if (static_cast<int>(out.size()) >= std::max(1, max)) break;
+  }
+  return out;
+}
+
+Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
+                              const ScoreSettings& s, double startTruncation, int iterationsPerStage) {
+  std::vector<double> stages;
+  for (double tau = std::max(startTruncation, s.truncation); tau > s.truncation * 1.01; tau *= 0.6)
+    stages.push_back(tau);
+  stages.push_back(s.truncation);
+  const double nContacts = std::max<double>(1.0, static_cast<double>(terms.contacts.size()));
+  const double fsWeight =
+      s.useFreeSpace && !terms.freeSpace.empty()
+          ? std::sqrt(s.freeSpaceWeight * nContacts / static_cast<double>(terms.freeSpace.size()))
+          : 0.0;
+  for (double tau : stages)
+    for (int it = 0; it < iterationsPerStage; ++it) {
+      const Eigen::Vector3d c = centroidOf(terms.contacts, t);
+      Matrix6d h = Matrix6d::Zero();
+      Vector6d g = Vector6d::Zero();
+      int used = 0;
+      auto add = [&](const Eigen::Vector3d& p, double w, bool freeSpace) {
+        const double d = field.distance(p);
+        if (freeSpace ? !(d < -s.freeSpaceMargin) : !(std::abs(d) < tau)) return;
+        const std::uint32_t k = field.nearestIndex(p);
+        const Eigen::Vector3d& n = field.normal(k);
+        // The plane distance to the nearest model point: smooth, unlike |d| of an unsigned field.
+        const double r = freeSpace ? d + s.freeSpaceMargin : n.dot(p - field.point(k));
+        Vector6d a;
+        a << (p - c).cross(n), n;
+        h += w * w * a * a.transpose();
+        g += w * w * a * r;
+        ++used;
+      };
+      for (const auto& q : terms.contacts) add(apply(t, q), 1.0, false);
+      if (fsWeight > 0)
+        for (const auto& q : terms.freeSpace) add(apply(t, q), fsWeight, true);
+      if (used < 3) break;
+      // Directions the residuals do not constrain are left alone (eigenvalue floor).
+      const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(h);
+      const double top = eigen.eigenvalues().maxCoeff();
+      if (!(top > 0)) break;
+      Vector6d x = Vector6d::Zero();
+      for (int i = 0; i < 6; ++i)
+        if (eigen.eigenvalues()(i) > 1e-6 * top)
+          x -= eigen.eigenvectors().col(i) * (eigen.eigenvectors().col(i).dot(g) / eigen.eigenvalues()(i));
+      const Eigen::Vector3d w = x.head<3>();
+      const Eigen::Matrix4d step =
+          screwMotion(w.norm() > 0 ? Eigen::Vector3d(w.normalized()) : Eigen::Vector3d::UnitZ(), c, w.norm(), x.tail<3>());
+      t = step * t;
+      if (x.head<3>().norm() < 1e-5 && x.tail<3>().norm() < 1e-6) break;
+    }
+  return t;
+}
+
+Matrix6d informationMatrix(const DistanceField& field, const ScoreTerms& terms, const Eigen::Matrix4d& t,
+                           const ScoreSettings& s, Eigen::Vector3d* centroid, double* radius) {
+  std::vector<Eigen::Vector3d> moved, normals;
+  for (const auto& q : terms.contacts) {
+    const Eigen::Vector3d p = apply(t, q);
+    if (!(std::abs(field.distance(p)) <= s.truncation)) continue;
+    moved.push_back(p);
+    normals.push_back(field.normal(field.nearestIndex(p)));
+  }
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : moved) c += p;
+  if (!moved.empty()) c /= static_cast<double>(moved.size());
+  double r2 = 0;
+  for (const auto& p : moved) r2 += (p - c).squaredNorm();
+  const double l = moved.empty() ? 1.0 : std::max(1e-3, std::sqrt(r2 / static_cast<double>(moved.size())));
+  Matrix6d h = Matrix6d::Zero();
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    Vector6d a;
+    a << l * (moved[i] - c).cross(normals[i]), normals[i];
+    h += a * a.transpose();
+  }
+  if (centroid) *centroid = c;
+  if (radius) *radius = l;
+  return h;
+}
+
+std::vector<UnconstrainedDirection> unconstrainedDirections(const DistanceField& field,
+                                                            const ScoreTerms& terms,
+                                                            const Eigen::Matrix4d& t,
+                                                            const ScoreSettings& s,
+                                                            double rotationToleranceDeg,
+                                                            double translationTolerance) {
+  std::vector<UnconstrainedDirection> out;
+  if (terms.contacts.size() < 3) return out;
+  Eigen::Vector3d c;
+  double l = 1;
+  const Matrix6d h = informationMatrix(field, terms, t, s, &c, &l);
+  const PoseScore base = scorePose(field, terms, t, s);
+  const double noise = noiseOf(base, s);
+  const double n = static_cast<double>(terms.contacts.size());
+  const double rotTol = rotationToleranceDeg * M_PI / 180.0;
+  // Candidates, from the quadratic model of the cost (mean cost = x^T (H / n) x, rotation rows
+  // scaled by l): slides from the translation block alone (the pose keeps its rotation), turns
+  // from the rotation block's Schur complement (the translation follows each turn as well as
+  // it can, which places the turn's axis). A candidate must let the pose move by more than
+  // half a tolerance before the cost rises by the noise; the profile below decides.
+  struct Candidate {
+    UnconstrainedDirection::Type type;
+    Eigen::Vector3d axis, point;
+  };
+  std::vector<Candidate> candidates;
+  const Eigen::Matrix3d hrr = h.topLeftCorner<3, 3>() / (l * l), hrt = h.topRightCorner<3, 3>() / l,
+                        htt = h.bottomRightCorner<3, 3>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> te(htt);
+  const double ttop = std::max(te.eigenvalues().maxCoeff(), 1e-30);
+  Eigen::Matrix3d httPinv = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const double lambda = te.eigenvalues()(i);
+    if (lambda > 1e-9 * ttop) httPinv += te.eigenvectors().col(i) * te.eigenvectors().col(i).transpose() / lambda;
+    const double reach = lambda > 0 ? std::sqrt(noise / (lambda / n)) : std::numeric_limits<double>::infinity();
+    if (reach > 0.5 * translationTolerance)
+      candidates.push_back({UnconstrainedDirection::Type::Translation, te.eigenvectors().col(i), c});
+  }
+  const Eigen::Matrix3d schur = hrr - hrt * httPinv * hrt.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> re(0.5 * (schur + schur.transpose()));
+  for (int i = 0; i < 3; ++i) {
+    const double lambda = std::max(0.0, re.eigenvalues()(i));
+    const double reach = lambda > 0 ? std::sqrt(noise / (lambda / n)) : std::numeric_limits<double>::infinity();
+    if (!(reach > 0.5 * rotTol)) continue;
+    const Eigen::Vector3d w = re.eigenvectors().col(i);
+    const Eigen::Vector3d v = -httPinv * hrt.transpose() * w;  // the translation that follows a unit turn
+    candidates.push_back({UnconstrainedDirection::Type::Rotation, w, c + w.cross(v)});
+  }
+  const double extent = field.box().sizes().norm();
+  for (const Candidate& cand : candidates) {
+    UnconstrainedDirection d;
+    d.type = cand.type;
+    d.axis = cand.axis.normalized();
+    d.point = cand.point;
+    double limit = 0, tolerance = 0;
+    std::function<Eigen::Matrix4d(double)> move;
+    if (d.type == UnconstrainedDirection::Type::Rotation) {
+      limit = M_PI;
+      tolerance = rotTol;
+      move = [axis = d.axis, point = d.point](double a) { return screwMotion(axis, point, a); };
+    } else {
+      limit = extent;
+      tolerance = translationTolerance;
+      move = [axis = d.axis](double a) {
+        Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+        m.topRightCorner<3, 1>() = a * axis;
+        return m;
+      };
+    }
+    if (!d.axis.allFinite()) continue;
+    if (std::getenv("ACTUATE_DEBUG_UNC"))
+      std::fprintf(stderr, "candidate type %d axis %.3f %.3f %.3f point %.4f %.4f %.4f noise %.3g\n",
+                   (int)d.type, d.axis.x(), d.axis.y(), d.axis.z(), d.point.x(), d.point.y(), d.point.z(), noise);
+    // Profile: step out both ways until the objective rises above the noise.
+    const int steps = 90;
+    double reach = 0;
+    bool bounded = false;
+    for (double sign : {1.0, -1.0}) {
+      double last = 0;
+      bool hit = false;
+      for (int k = 1; k <= steps; ++k) {
+        const double a = sign * limit * k / steps;
+        const PoseScore sc = scorePose(field, terms, move(a) * t, s);
+        if (sc.objective - base.objective > noise) {
+          hit = true;
+          break;
+        }
+        last = std::abs(a);
+      }
+      reach = std::max(reach, last);
+      bounded = bounded || hit;
+      if (!hit) {
+        bounded = false;
+        reach = limit;
+        break;
+      }
+    }
+    if (reach < tolerance) continue;
+    if (bounded) d.range = d.type == UnconstrainedDirection::Type::Rotation ? reach * 180.0 / M_PI : reach;
+    // Canonical sign for a stable report: the largest axis component positive.
+    Eigen::Index big;
+    d.axis.cwiseAbs().maxCoeff(&big);
+    if (d.axis(big) < 0) d.axis = -d.axis;
+    out.push_back(d);
+  }
+  return out;
+}
+
+}  // namespace actuate
