@@ -14,6 +14,7 @@
 #include "SyntheticSession.h"
 #include "model/EventDetector.h"
 #include "model/Pipeline.h"
+#include "model/Registration.h"
 #include "sim/SessionSimulator.h"
 #include "sim/ToolModel.h"
 
@@ -213,6 +214,59 @@ TEST(FreeSpace, MarginSpacingAndCapAreTheParameters) {
   EXPECT_LT((f3.back().position - f3Position(1.5)).norm(), 0.02 + 0.0009);
   params.freeSpace.maxPerArrayTrial = 0;
   EXPECT_TRUE(detector.detect(params).clouds.freeSpace.empty());
+}
+
+// Pipeline registers and scores what registrationInput gives (the GUI's Document too): the
+// normals and the free space reach Registration, and the result is Registration's own on that
+// input.
+TEST(PipelineInput, RegistrationGetsTheNormalsAndTheFreeSpace) {
+  const ToolModel tool = builtinToolModel("drill");
+  SimulatorParams sim;
+  sim.trials = 20;
+  sim.seed = 1;
+  const Session session = simulateSession(tool, sim);
+  SamplingOptions sampling;
+  sampling.count = 5000;
+  const PointCloud model = sampleSurface(tool.mesh, sampling);
+  Pipeline pipeline(session, model);
+  const DetectionResult& detection = pipeline.detect(DetectionParams{});
+  ASSERT_FALSE(detection.clouds.freeSpace.empty());
+  const Eigen::Matrix4d truth = session.groundTruth->modelFromRobot;
+  RegistrationParams params;
+  params.method = RegistrationParams::Method::Icp;
+  params.seedSpreadDeg = 0;
+  ManualSeed seed;
+  seed.transform = truth;
+  const RegistrationResult r = pipeline.registerEvents(params, seed);
+  EXPECT_TRUE(r.usedNormals);
+  EXPECT_TRUE(r.usedFreeSpace);
+  EXPECT_EQ(r.freeSpacePoints, static_cast<int>(detection.clouds.freeSpace.size()));
+  Registration direct;
+  direct.setTarget(model);
+  const RegistrationInput input = registrationInput(detection.clouds);
+  const RegistrationResult d = direct.align(input, params, &truth);
+  EXPECT_EQ(r.transform, d.transform);
+  EXPECT_EQ(r.cost, d.cost);
+  EXPECT_EQ(r.hypotheses.size(), d.hypotheses.size());
+
+  const RegistrationResult scored = pipeline.useTransform(truth, params);
+  EXPECT_TRUE(scored.usedNormals);
+  EXPECT_EQ(scored.freeSpacePoints, static_cast<int>(detection.clouds.freeSpace.size()));
+  ASSERT_FALSE(scored.hypotheses.empty());
+  const PoseHypothesis& atTruth = scored.hypotheses.front();
+  std::printf("[ figures  ] drill seed 1, 20 trials, scored at the true pose: cost %.2f mm^2, normal "
+              "cost %.5f, free-space cost %.3g mm^2 over %d points\n",
+              atTruth.cost * 1e6, atTruth.normalCost, atTruth.freeSpaceCost * 1e6,
+              scored.freeSpacePoints);
+  // The signs agree with the scorer's: at the truth the contact normals match the model's and
+  // the free space is (nearly) free.
+  EXPECT_LT(atTruth.normalCost, 0.05);
+  EXPECT_LT(atTruth.freeSpaceCost, 1e-6);
+  // The terms switched off: the same input, unused.
+  params.useNormals = params.useFreeSpace = false;
+  const RegistrationResult off = pipeline.useTransform(truth, params);
+  EXPECT_FALSE(off.usedNormals);
+  EXPECT_EQ(off.freeSpacePoints, 0);
 }
 
 // ---------------------------------------------------------------------------------------------
