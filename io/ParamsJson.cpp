@@ -94,6 +94,17 @@ void registrationFromJson(const Json& j, const std::string& path, const std::str
                           RegistrationParams& p) {
   checkKeys(j,
             {"method",
+             "global_rotations",
+             "global_translation_step",
+             "global_candidates",
+             "field_voxel",
+             "use_normals",
+             "use_free_space",
+             "normal_weight",
+             "free_space_weight",
+             "unconstrained_rotation_deg",
+             "unconstrained_translation",
+             "max_hypotheses",
              "normal_radius",
              "feature_radius",
              "model_voxel",
@@ -124,6 +135,17 @@ void registrationFromJson(const Json& j, const std::string& path, const std::str
   } catch (const Error& e) {
     throw FileError(source, 0, path + "method", e.what());
   }
+  take(j, "global_rotations", path, source, p.globalRotations);
+  take(j, "global_translation_step", path, source, p.globalTranslationStep);
+  take(j, "global_candidates", path, source, p.globalCandidates);
+  take(j, "field_voxel", path, source, p.fieldVoxel);
+  take(j, "use_normals", path, source, p.useNormals);
+  take(j, "use_free_space", path, source, p.useFreeSpace);
+  take(j, "normal_weight", path, source, p.normalWeight);
+  take(j, "free_space_weight", path, source, p.freeSpaceWeight);
+  take(j, "unconstrained_rotation_deg", path, source, p.unconstrainedRotationDeg);
+  take(j, "unconstrained_translation", path, source, p.unconstrainedTranslation);
+  take(j, "max_hypotheses", path, source, p.maxHypotheses);
   take(j, "normal_radius", path, source, p.normalRadius);
   take(j, "feature_radius", path, source, p.featureRadius);
   take(j, "model_voxel", path, source, p.modelVoxel);
@@ -163,6 +185,18 @@ void registrationFromJson(const Json& j, const std::string& path, const std::str
   auto nonNegative = [&](double v, const char* key) {
     if (!(v >= 0)) throw FileError(source, 0, path + key, "must not be negative");
   };
+  if (p.globalRotations < 1)
+    throw FileError(source, 0, path + "global_rotations", "must be at least 1");
+  positive(p.globalTranslationStep, "global_translation_step");
+  if (p.globalCandidates < 1)
+    throw FileError(source, 0, path + "global_candidates", "must be at least 1");
+  positive(p.fieldVoxel, "field_voxel");
+  nonNegative(p.normalWeight, "normal_weight");
+  nonNegative(p.freeSpaceWeight, "free_space_weight");
+  positive(p.unconstrainedRotationDeg, "unconstrained_rotation_deg");
+  positive(p.unconstrainedTranslation, "unconstrained_translation");
+  if (p.maxHypotheses < 1)
+    throw FileError(source, 0, path + "max_hypotheses", "must be at least 1");
   // The feature radius must exceed the normal radius only for SAC-IA, which checks it itself:
   // an ICP-only run may leave the feature radii as they are.
   positive(p.normalRadius, "normal_radius");
@@ -228,6 +262,17 @@ Json detectionParamsToJsonValue(const DetectionParams& p) {
 
 Json registrationParamsToJsonValue(const RegistrationParams& p) {
   return {{"method", toString(p.method)},
+          {"global_rotations", p.globalRotations},
+          {"global_translation_step", p.globalTranslationStep},
+          {"global_candidates", p.globalCandidates},
+          {"field_voxel", p.fieldVoxel},
+          {"use_normals", p.useNormals},
+          {"use_free_space", p.useFreeSpace},
+          {"normal_weight", p.normalWeight},
+          {"free_space_weight", p.freeSpaceWeight},
+          {"unconstrained_rotation_deg", p.unconstrainedRotationDeg},
+          {"unconstrained_translation", p.unconstrainedTranslation},
+          {"max_hypotheses", p.maxHypotheses},
           {"normal_radius", p.normalRadius},
           {"feature_radius", p.featureRadius},
           {"model_voxel", p.modelVoxel},

@@ -9,8 +9,17 @@
 // made_by, initial_from, initial, message, params (and inputs). Only what ran has figures: the
 // sac_* keys are null unless SAC-IA ran (method "sac-ia+icp"), and the ICP ones (icp_starts,
 // icp_iterations, converged, iteration_cap_hit, icp_no_correspondences, correction_refused) are
-// null for a transform used as it is (method "stored").
-// Readers need only "matrix"; the other keys are for people and scripts.
+// null for a transform used as it is (method "stored"). `method` is what ran: "global" (the
+// global search, initial_from "global search"), "sac-ia+icp" ("sac-ia"), "fpcs+icp" ("fpcs"),
+// "icp" (from a seed or the identity) or "stored" ("project").
+// What the registration knows it does not know (issue 14; docs/cli.md, "transform.json"):
+// confident (one hypothesis and no unconstrained direction), cost and noise (m^2, the one
+// scorer every method shares), hypotheses (best first: {"matrix", "cost", "inlier_fraction",
+// "objective", "normal_cost", "free_space_cost"}), unconstrained ({"type": "rotation" or
+// "translation", "axis": model-frame unit vector, "point": on a rotation's axis, "range":
+// degrees or metres, null when unbounded}), used_normals, used_free_space, free_space_points,
+// field_seconds.
+// Readers need only "matrix"; a file without the other keys still reads.
 //
 // pairs CSV: header source_x,source_y,source_z,target_x,target_y,target_z, one row per point
 // pair (metres), read with the session format's CSV rules.
@@ -45,9 +54,19 @@ void writeTransformFile(const TransformRecord& record, const std::filesystem::pa
 // The JSON text writeTransformFile writes (for reports that embed it).
 std::string transformRecordToJson(const TransformRecord& record);
 
-// The "matrix" of a transform file. Throws FileError naming the file and the key ("matrix",
-// "matrix[3]", "matrix[1][2]") unless it is 4x4 numbers, all finite, the last row 0 0 0 1 and the
-// rotation orthonormal within 1e-6 with determinant +1. Other keys are not read.
+// The "method" key: what ran, from record.initialFrom.
+std::string methodRan(const TransformRecord& record);
+
+// A transform file read back: the matrix (into result.transform), fitness, inlier_rmse,
+// inlier_fraction, initial_from, made_by, message and the keys of issue 14 (confident, cost,
+// noise, hypotheses, unconstrained, used_normals, used_free_space, free_space_points,
+// field_seconds); absent keys keep the defaults (an older file: no hypotheses, not confident).
+// Throws FileError naming the file and the key ("matrix", "matrix[3]", "matrix[1][2]",
+// "hypotheses[1].cost", "unconstrained[0].axis") unless the matrix is 4x4 numbers, all finite,
+// the last row 0 0 0 1 and the rotation orthonormal within 1e-6 with determinant +1, and every
+// key read has the right type and range. Other keys (params, inputs, ...) are not read.
+TransformRecord readTransformRecord(const std::filesystem::path& file);
+// Its matrix (every key readTransformRecord reads is checked).
 Eigen::Matrix4d readTransformFile(const std::filesystem::path& file);
 
 // Reads a pairs CSV and checks that the pairs determine a rigid transform (fitRigidFromPairs:
