@@ -240,7 +240,10 @@ TEST(PipelineInput, RegistrationGetsTheNormalsAndTheFreeSpace) {
   const RegistrationResult r = pipeline.registerEvents(params, seed);
   EXPECT_TRUE(r.usedNormals);
   EXPECT_TRUE(r.usedFreeSpace);
-  EXPECT_EQ(r.freeSpacePoints, static_cast<int>(detection.clouds.freeSpace.size()));
+  // Registration may thin the free space for its score; it must have some, none invented.
+  const int freeSpace = static_cast<int>(detection.clouds.freeSpace.size());
+  EXPECT_GT(r.freeSpacePoints, 0);
+  EXPECT_LE(r.freeSpacePoints, freeSpace);
   Registration direct;
   direct.setTarget(model);
   const RegistrationInput input = registrationInput(detection.clouds);
@@ -251,7 +254,9 @@ TEST(PipelineInput, RegistrationGetsTheNormalsAndTheFreeSpace) {
 
   const RegistrationResult scored = pipeline.useTransform(truth, params);
   EXPECT_TRUE(scored.usedNormals);
-  EXPECT_EQ(scored.freeSpacePoints, static_cast<int>(detection.clouds.freeSpace.size()));
+  EXPECT_TRUE(scored.usedFreeSpace);
+  EXPECT_GT(scored.freeSpacePoints, 0);
+  EXPECT_EQ(scored.freeSpacePoints, r.freeSpacePoints);
   ASSERT_FALSE(scored.hypotheses.empty());
   const PoseHypothesis& atTruth = scored.hypotheses.front();
   std::printf("[ figures  ] drill seed 1, 20 trials, scored at the true pose: cost %.2f mm^2, normal "
