@@ -21,6 +21,7 @@
 #include "model/DetectionEvaluation.h"
 #include "model/Error.h"
 #include "model/Registration.h"
+#include "model/RegistrationEvaluation.h"
 
 namespace actuate {
 
@@ -122,7 +123,8 @@ void run(const EvaluateOptions& opt) {
                 " has no ground_truth.json: evaluate needs a simulated session");
   const GroundTruth& truth = *session.groundTruth;
 
-  const Eigen::Matrix4d T = readTransformFile(dir / "transform.json");
+  const TransformRecord record = readTransformRecord(dir / "transform.json");
+  const Eigen::Matrix4d& T = record.result.transform;
   const double rotationError = rotationErrorDeg(T, truth.modelFromRobot);
   const double translation = translationError(T, truth.modelFromRobot);
 
@@ -131,6 +133,11 @@ void run(const EvaluateOptions& opt) {
 
   const DensityCloud cloud = readDensityCloudPly(dir / "density.ply");
   const Peak peak = findPeak(cloud, opt.fPeakEvidence);
+  // The model cloud as the run used it: the density cloud's points (model frame).
+  PointCloud modelCloud;
+  modelCloud.points = cloud.points;
+  const RegistrationEvaluation reg = evaluateRegistration(
+      record.result, truth.modelFromRobot, modelCloud, truth.functionalPoint);
   const double peakDistance = peak.found ? (peak.point - truth.functionalPoint).norm()
                                          : std::numeric_limits<double>::quiet_NaN();
 
@@ -151,8 +158,32 @@ void run(const EvaluateOptions& opt) {
     Json j;
     j["dir"] = fs::absolute(dir).lexically_normal().string();
     j["session"] = fs::absolute(sessionDir).lexically_normal().string();
-    j["registration"] = {{"rotation_error_deg", rotationError},
-                         {"translation_error_m", translation}};
+    Json components = Json::array();
+    for (std::size_t i = 0; i < record.result.unconstrained.size(); ++i) {
+      const UnconstrainedDirection& u = record.result.unconstrained[i];
+      const bool rotation = u.type == UnconstrainedDirection::Type::Rotation;
+      components.push_back({{"type", rotation ? "rotation" : "translation"},
+                            {"amount", reg.unconstrained.amounts[i]},
+                            {"range", u.range ? Json(*u.range) : Json(nullptr)},
+                            {"within_range", static_cast<bool>(reg.unconstrained.withinRange[i])}});
+    }
+    j["registration"] = {
+        {"rotation_error_deg", rotationError},
+        {"translation_error_m", translation},
+        {"method", record.initialFrom.empty() ? Json(nullptr) : Json(methodRan(record))},
+        {"within_5deg_1cm", reg.within},
+        {"add_s_m", reg.addS},
+        {"functional_point_moved_m", reg.functionalPointMoved},
+        {"right", reg.right},
+        {"hypotheses", reg.hypotheses},
+        {"truth_among_hypotheses", reg.truthAmongHypotheses},
+        {"unconstrained", record.result.unconstrained.size()},
+        {"along_unconstrained", reg.unconstrained.along},
+        {"residual_rotation_deg", reg.unconstrained.residualRotationDeg},
+        {"residual_translation_m", reg.unconstrained.residualTranslation},
+        {"unconstrained_components", components},
+        {"confident", reg.confident},
+        {"confident_wrong", reg.confidentWrong}};
     Json touch = confusionJson(ev.touchAll);
     Json perArray = Json::object();
     for (const auto& [name, c] : ev.touch) perArray[name] = confusionJson(c);
@@ -194,6 +225,20 @@ void run(const EvaluateOptions& opt) {
   std::snprintf(line, sizeof line,
                 "registration rotation error %.3f deg, translation error %.2f mm\n", rotationError,
                 translation * 1000);
+  std::cout << line;
+  std::snprintf(line, sizeof line,
+                "             within 5 deg / 1 cm %s; ADD-S %.2f mm; functional point moved "
+                "%.1f mm; %s\n",
+                reg.within ? "yes" : "no", reg.addS * 1000, reg.functionalPointMoved * 1000,
+                reg.right ? "right" : "wrong");
+  std::cout << line;
+  std::snprintf(line, sizeof line,
+                "             %d hypotheses, truth among them %s; %zu unconstrained, error along "
+                "them %s (residual %.3f deg, %.2f mm); confident %s%s\n",
+                reg.hypotheses, reg.truthAmongHypotheses ? "yes" : "no",
+                record.result.unconstrained.size(), reg.unconstrained.along ? "yes" : "no",
+                reg.unconstrained.residualRotationDeg, reg.unconstrained.residualTranslation * 1000,
+                reg.confident ? "yes" : "no", reg.confidentWrong ? ": CONFIDENT WRONG ANSWER" : "");
   std::cout << line;
   std::snprintf(
       line, sizeof line,

@@ -1,4 +1,5 @@
-// actuate-cli register SOURCE TARGET [--method sac-ia+icp|icp] [--seed-transform FILE |
+// actuate-cli register SOURCE TARGET [--method global|sac-ia+icp|fpcs+icp|icp]
+//                      [--no-normals] [--seed-transform FILE |
 //                      --seed-pairs FILE] [--params FILE] [registration flags] --out FILE
 // Registers any two clouds (PCD, PLY, or meshes sampled to clouds): the same engine as the
 // pipeline's event-cloud registration, for checking it on known data or aligning scans.
@@ -77,8 +78,21 @@ void addRegisterCommand(CLI::App& app) {
       start = fitRigidFromPairs(seed.pairs).transform;
     else if (seed.transform)
       start = *seed.transform;
-    record.result = registration.align(source.cloud, params, seed.empty() ? nullptr : &start,
-                                       std::ref(progress));
+    const bool global = seed.empty() && params.method == RegistrationParams::Method::Global;
+    if (global) {
+      // Two clouds carry no poses: the global search scores the points, and the source's
+      // normals when its file has them (as contact normals), but never free space.
+      RegistrationInput input;
+      input.contacts = source.cloud;
+      record.result = registration.align(input, params, nullptr, std::ref(progress));
+      const std::string note = source.cloud.hasNormals()
+                                   ? "global: points and the source's normals, no free space (no poses)"
+                                   : "global: points only, no free space (no poses)";
+      record.result.message += record.result.message.empty() ? note : " (" + note + ")";
+    } else {
+      record.result = registration.align(source.cloud, params, seed.empty() ? nullptr : &start,
+                                         std::ref(progress));
+    }
     record.madeBy = madeBy(seed, record.result);
     record.inputs = {{"source", fs::absolute(opt->source).lexically_normal().string()},
                      {"source_sha256", sha256File(opt->source)},

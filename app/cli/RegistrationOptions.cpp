@@ -62,8 +62,35 @@ void RegistrationOptions::add(CLI::App& cmd, bool withDensity) {
     return s.str();
   };
   cmd.add_option("--method", method_,
-                 "Registration without a seed: sac-ia+icp or icp (from identity)")
-      ->check(CLI::IsMember({"sac-ia+icp", "icp"}));
+                 "Registration without a seed: global, sac-ia+icp, fpcs+icp or icp (from "
+                 "identity) (" + toString(d.method) + ")")
+      ->check(CLI::IsMember({"global", "sac-ia+icp", "fpcs+icp", "icp"}));
+  cmd.add_flag_callback(
+      "--no-normals", [this] { useNormals_ = false; },
+      "Global search: leave the contact normals out of the score");
+  cmd.add_flag_callback(
+      "--no-free-space", [this] { useFreeSpace_ = false; },
+      "Global search: leave the free space (approach poses) out of the score");
+  cmd.add_option("--global-rotations", globalRotations_,
+                 "Global search: rotations of the coarse SO(3) set" + dflt(d.globalRotations));
+  cmd.add_option("--global-translation-step", globalTranslationStep_,
+                 "Global search: translation grid step, m" + dflt(d.globalTranslationStep));
+  cmd.add_option("--global-candidates", globalCandidates_,
+                 "Global search: best distinct poses refined by ICP" + dflt(d.globalCandidates));
+  cmd.add_option("--field-voxel", fieldVoxel_,
+                 "The model's distance field voxel, m" + dflt(d.fieldVoxel));
+  cmd.add_option("--normal-weight", normalWeight_,
+                 "Global search: weight of the contact-normal term" + dflt(d.normalWeight));
+  cmd.add_option("--free-space-weight", freeSpaceWeight_,
+                 "Global search: weight of the free-space term" + dflt(d.freeSpaceWeight));
+  cmd.add_option("--unconstrained-rotation", unconstrainedRotation_,
+                 "Report a rotation as unconstrained when it moves more than this within the "
+                 "noise, degrees" + dflt(d.unconstrainedRotationDeg));
+  cmd.add_option("--unconstrained-translation", unconstrainedTranslation_,
+                 "Report a translation as unconstrained when it moves more than this within the "
+                 "noise, m" + dflt(d.unconstrainedTranslation));
+  cmd.add_option("--max-hypotheses", maxHypotheses_,
+                 "Hypotheses within the noise reported, at most" + dflt(d.maxHypotheses));
   cmd.add_option("--normal-radius", normalRadius_,
                  "Source normals radius, m" + dflt(d.normalRadius));
   cmd.add_option("--feature-radius", featureRadius_, "FPFH radius, m" + dflt(d.featureRadius));
@@ -138,6 +165,17 @@ PipelineParams RegistrationOptions::resolve(const PipelineParams& base) const {
     if (value) j[group][key] = *value;
   };
   set("registration", "method", method_);
+  set("registration", "use_normals", useNormals_);
+  set("registration", "use_free_space", useFreeSpace_);
+  set("registration", "global_rotations", globalRotations_);
+  set("registration", "global_translation_step", globalTranslationStep_);
+  set("registration", "global_candidates", globalCandidates_);
+  set("registration", "field_voxel", fieldVoxel_);
+  set("registration", "normal_weight", normalWeight_);
+  set("registration", "free_space_weight", freeSpaceWeight_);
+  set("registration", "unconstrained_rotation_deg", unconstrainedRotation_);
+  set("registration", "unconstrained_translation", unconstrainedTranslation_);
+  set("registration", "max_hypotheses", maxHypotheses_);
   set("registration", "normal_radius", normalRadius_);
   set("registration", "feature_radius", featureRadius_);
   set("registration", "model_voxel", modelVoxel_);
@@ -203,7 +241,13 @@ std::string initialFrom(const ManualSeed& seed, const RegistrationParams& params
   // The same precedence as Pipeline::registerEvents: pairs, then a transform, then the method.
   if (!seed.pairs.empty()) return "seed pairs";
   if (seed.transform) return "seed transform";
-  return params.method == RegistrationParams::Method::SacIaIcp ? "sac-ia" : "identity";
+  switch (params.method) {
+    case RegistrationParams::Method::SacIaIcp: return "sac-ia";
+    case RegistrationParams::Method::Global: return "global search";
+    case RegistrationParams::Method::FpcsIcp: return "fpcs";
+    case RegistrationParams::Method::Icp: break;
+  }
+  return "identity";
 }
 
 std::string madeBy(const ManualSeed& seed, const RegistrationResult& result) {
@@ -216,15 +260,39 @@ void printRegistration(const TransformRecord& record, std::ostream& out) {
   const RegistrationResult& r = record.result;
   const std::string& from = record.initialFrom;
   const bool stored = from == "project";
-  const std::string method = from == "sac-ia" ? "sac-ia+icp"
+  const bool search = from == "sac-ia" || from == "global search" || from == "fpcs";
+  const std::string method = search   ? methodRan(record)
                              : stored ? "the project's transform (made by " + record.madeBy + ")"
                                       : "icp from the " + from;
   out << "registration " << method << ": " << r.message << "\n";
-  char line[256];
+  char line[320];
+  auto printAnalysis = [&] {
+    // What the registration knows it does not know (empty until the score analyses it).
+    std::snprintf(line, sizeof line,
+                  "  cost %.3g mm^2 (noise %.3g mm^2), %zu hypotheses, %zu unconstrained "
+                  "directions: %s\n",
+                  r.cost * 1e6, r.noise * 1e6, r.hypotheses.size(), r.unconstrained.size(),
+                  r.confident ? "confident" : "not confident");
+    out << line;
+    for (const UnconstrainedDirection& u : r.unconstrained) {
+      const bool rotation = u.type == UnconstrainedDirection::Type::Rotation;
+      std::string range = "unbounded";
+      if (u.range) {
+        std::snprintf(line, sizeof line, rotation ? "+- %.1f deg" : "+- %.1f mm",
+                      rotation ? *u.range : *u.range * 1000);
+        range = line;
+      }
+      std::snprintf(line, sizeof line, "    %s along (%.3f, %.3f, %.3f)%s: %s\n",
+                    rotation ? "rotation" : "translation", u.axis.x(), u.axis.y(), u.axis.z(),
+                    rotation ? " through the axis point" : "", range.c_str());
+      out << line;
+    }
+  };
   if (stored) {
     std::snprintf(line, sizeof line, "  fitness %.3g m^2, inlier RMSE %.2f mm, inliers %.1f%%\n",
                   r.fitness, r.inlierRmse * 1000, r.inlierFraction * 100);
     out << line;
+    printAnalysis();
     return;
   }
   std::snprintf(line, sizeof line,
@@ -240,11 +308,18 @@ void printRegistration(const TransformRecord& record, std::ostream& out) {
                   "%.2f s%s\n",
                   r.sacIterations, r.sacHypotheses, r.candidates, r.icpIterations, r.seconds,
                   r.correctionRefused ? "; correction refused" : "");
+  else if (search)
+    std::snprintf(line, sizeof line,
+                  "  %d candidates refined by ICP, %d ICP iterations, %.2f s; normals %s, free "
+                  "space %s (%d points)\n",
+                  r.candidates, r.icpIterations, r.seconds, r.usedNormals ? "used" : "not used",
+                  r.usedFreeSpace ? "used" : "not used", r.freeSpacePoints);
   else
     std::snprintf(line, sizeof line, "  ICP from %d starts, %d ICP iterations, %.2f s%s\n",
                   r.candidates, r.icpIterations, r.seconds,
                   r.correctionRefused ? "; correction refused" : "");
   out << line;
+  printAnalysis();
 }
 
 }  // namespace actuate

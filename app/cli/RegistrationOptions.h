@@ -43,14 +43,18 @@ class RegistrationOptions {
       icpIterations_;
   std::optional<double> maxTiltDeg_, seedSpreadDeg_;
   std::optional<bool> sacPrerejection_, icpPointToPlane_;
+  std::optional<bool> useNormals_, useFreeSpace_;  // --no-normals, --no-free-space
+  std::optional<int> globalRotations_, globalCandidates_, maxHypotheses_;
+  std::optional<double> globalTranslationStep_, fieldVoxel_, normalWeight_, freeSpaceWeight_,
+      unconstrainedRotation_, unconstrainedTranslation_;
   std::optional<std::string> icpSchedule_;  // "0.05,0.02" or "none"
   std::optional<std::uint64_t> sacSeed_;
   std::optional<double> densityRadius_;
   std::optional<int> minEvidence_, peakMinEvidence_, threads_;
 };
 
-// Where ICP starts for this seed and method: "seed pairs", "seed transform", "sac-ia" or
-// "identity" (TransformRecord::initialFrom).
+// Where ICP starts for this seed and method: "seed pairs", "seed transform", "sac-ia",
+// "global search", "fpcs" or "identity" (TransformRecord::initialFrom).
 std::string initialFrom(const ManualSeed& seed, const RegistrationParams& params);
 // How a registration from this seed made its transform, in a project's transform.made_by
 // terms: "pairs+icp" ("pairs" when the correction limits kept the pair fit), "seed+icp", or

@@ -41,6 +41,28 @@ TEST(CliErrors, UnknownParameterNamesTheKey) {
                 {"command line", "registration.icp_iterations"});
 }
 
+TEST(CliErrors, GlobalSearchValuesAreCheckedAndNamed) {
+  const fs::path dir = testFolder();
+  // Flags go through the parameters JSON's checks: the message names the key.
+  expectFailure(processWith("--global-rotations 0", dir / "out"),
+                {"command line", "registration.global_rotations", "at least 1"});
+  expectFailure(processWith("--field-voxel -0.003", dir / "out"),
+                {"command line", "registration.field_voxel", "positive"});
+  expectFailure(processWith("--normal-weight -1", dir / "out"),
+                {"command line", "registration.normal_weight", "negative"});
+  expectFailure(processWith("--max-hypotheses 0", dir / "out"),
+                {"command line", "registration.max_hypotheses"});
+  writeText(dir / "params.json", R"({"registration": {"use_free_space": "no"}})");
+  expectFailure(processWith("--params " + quoted(dir / "params.json"), dir / "out"),
+                {"params.json", "registration.use_free_space", "true or false"});
+  // A method the CLI does not know is bad usage (exit 2), naming the flag and the choices.
+  const CliRun bad = processWith("--method global-search", dir / "out");
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.err.find("--method"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("fpcs+icp"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(CliErrors, TwoPointPairs) {
   const fs::path dir = testFolder();
   writeText(

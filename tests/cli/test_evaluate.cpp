@@ -2,6 +2,8 @@
 // near it, and the scores must come out in text and JSON.
 #include "CliTestSupport.h"
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <cstdio>
 
 namespace actuate::test {
@@ -50,11 +52,114 @@ TEST(Evaluate, GroundTruthSeedStaysNearTheTruth) {
   EXPECT_NEAR(fPeak, 0.0476, 0.01);
   EXPECT_LT(peak, 0.008);
 
+  // What the registration knew: a result this close to the truth is right, and not a
+  // confident wrong answer whatever it reports.
+  const auto& reg = ev.at("registration");
+  EXPECT_EQ(reg.at("within_5deg_1cm"), rotationError <= 5 && translationError <= 0.01);
+  EXPECT_EQ(reg.at("right"), true);
+  EXPECT_EQ(reg.at("truth_among_hypotheses"), true);
+  EXPECT_EQ(reg.at("along_unconstrained"), true);
+  EXPECT_EQ(reg.at("confident_wrong"), false);
+  EXPECT_TRUE(reg.at("confident").is_boolean());
+  EXPECT_LT(reg.at("add_s_m").get<double>(), translationError + 0.005);
+  EXPECT_LT(reg.at("functional_point_moved_m").get<double>(), 0.02);
+
   const CliRun text = runCli("evaluate " + quoted(out));
   ASSERT_EQ(text.exitCode, 0) << text.err;
   for (const char* expected :
-       {"rotation error", "translation error", "precision", "recall", "functional point"})
+       {"rotation error", "translation error", "precision", "recall", "functional point",
+        "within 5 deg / 1 cm", "ADD-S", "truth among them", "confident"})
     EXPECT_NE(text.out.find(expected), std::string::npos) << expected << " in\n" << text.out;
+}
+
+namespace {
+
+Eigen::Matrix4d turnAbout(const Eigen::Vector3d& axis, const Eigen::Vector3d& point, double deg) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(deg * M_PI / 180, axis.normalized()).toRotationMatrix();
+  m.topLeftCorner<3, 3>() = R;
+  m.topRightCorner<3, 1>() = point - R * point;
+  return m;
+}
+
+nlohmann::json rows(const Eigen::Matrix4d& m) {
+  nlohmann::json r = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) r.push_back({m(i, 0), m(i, 1), m(i, 2), m(i, 3)});
+  return r;
+}
+
+// The processed folder's results with transform.json replaced by `transform`, then evaluated.
+nlohmann::json evaluateWith(const nlohmann::json& transform, const std::string& name) {
+  const fs::path dir = testFolder() / name;
+  fs::create_directories(dir);
+  for (const char* file : {"report.json", "events.csv", "density.ply"})
+    fs::copy_file(processedFolder() / file, dir / file);
+  writeText(dir / "transform.json", transform.dump(2));
+  const CliRun run = runCli("evaluate " + quoted(dir) + " --json");
+  EXPECT_EQ(run.exitCode, 0) << run.err;
+  return nlohmann::json::parse(run.out).at("registration");
+}
+
+}  // namespace
+
+TEST(Evaluate, HypothesesUnconstrainedDirectionsAndConfidentWrongAnswers) {
+  // The drill's truth turned by 90 deg about the model's z axis through the functional point:
+  // wrong (the tool is not symmetric about it), yet the functional point stays where it was.
+  const nlohmann::json truthFile = readJson(simulatedSession() / "ground_truth.json");
+  const Eigen::Matrix4d truth = matrixFromJson(truthFile.at("model_from_robot"));
+  const nlohmann::json& fp = truthFile.at("functional_point");
+  const Eigen::Vector3d f(fp[0].get<double>(), fp[1].get<double>(), fp[2].get<double>());
+  const Eigen::Matrix4d wrong = turnAbout(Eigen::Vector3d::UnitZ(), f, 90) * truth;
+  const nlohmann::json roll = {
+      {"type", "rotation"}, {"axis", {0, 0, -1}}, {"point", {f.x(), f.y(), f.z() + 0.05}},
+      {"range", nullptr}};
+
+  // Confident, one hypothesis, nothing unconstrained: a confident wrong answer.
+  nlohmann::json t = {{"matrix", rows(wrong)},
+                      {"initial_from", "global search"},
+                      {"confident", true},
+                      {"hypotheses", {{{"matrix", rows(wrong)}, {"cost", 1e-5}}}},
+                      {"unconstrained", nlohmann::json::array()}};
+  nlohmann::json r = evaluateWith(t, "confident");
+  EXPECT_EQ(r.at("method"), "global");
+  EXPECT_NEAR(r.at("rotation_error_deg").get<double>(), 90, 1e-6);
+  EXPECT_EQ(r.at("within_5deg_1cm"), false);
+  EXPECT_LT(r.at("functional_point_moved_m").get<double>(), 1e-9);
+  EXPECT_GT(r.at("add_s_m").get<double>(), 0.005);
+  EXPECT_EQ(r.at("right"), false);
+  EXPECT_EQ(r.at("hypotheses"), 1);
+  EXPECT_EQ(r.at("truth_among_hypotheses"), false);
+  EXPECT_EQ(r.at("along_unconstrained"), false);
+  EXPECT_EQ(r.at("confident"), true);
+  EXPECT_EQ(r.at("confident_wrong"), true);
+
+  // The same matrix with the truth as the second hypothesis and the turn reported: honest.
+  t["confident"] = false;
+  t["hypotheses"].push_back({{"matrix", rows(truth)}, {"cost", 1.2e-5}});
+  t["unconstrained"] = {roll};
+  r = evaluateWith(t, "honest");
+  EXPECT_EQ(r.at("truth_among_hypotheses"), true);
+  EXPECT_EQ(r.at("along_unconstrained"), true);
+  // acos near 1 (rotationErrorDeg) resolves about 1e-6 deg.
+  EXPECT_LT(r.at("residual_rotation_deg").get<double>(), 1e-4);
+  ASSERT_EQ(r.at("unconstrained_components").size(), 1u);
+  EXPECT_NEAR(std::abs(r.at("unconstrained_components")[0].at("amount").get<double>()), 90, 1e-6);
+  EXPECT_EQ(r.at("confident_wrong"), false);
+
+  // The turn reported with a 30 deg range: the truth lies outside it.
+  t["unconstrained"][0]["range"] = 30;
+  r = evaluateWith(t, "range");
+  EXPECT_EQ(r.at("along_unconstrained"), false);
+  EXPECT_EQ(r.at("unconstrained_components")[0].at("within_range"), false);
+
+  // A file written before these keys: only the matrix, judged by itself.
+  r = evaluateWith({{"matrix", rows(wrong)}}, "old");
+  EXPECT_EQ(r.at("hypotheses"), 0);
+  EXPECT_EQ(r.at("truth_among_hypotheses"), false);
+  EXPECT_EQ(r.at("confident"), false);
+  EXPECT_EQ(r.at("confident_wrong"), false);
+  EXPECT_TRUE(r.at("method").is_null());
 }
 
 TEST(Evaluate, RefusesAFolderWithoutReport) {

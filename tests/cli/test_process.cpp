@@ -133,4 +133,43 @@ TEST(Process, TransformFileHoldsARigidMatrixAndTheReport) {
   EXPECT_EQ(t.at("method"), "sac-ia+icp");
 }
 
+TEST(Process, GlobalSearchFlagsReachTheReportAndTheProject) {
+  // --method global with one term switched off: the parameters and what ran are recorded, the
+  // project keeps them, and a rerun from the project registers with them again.
+  const fs::path dir = testFolder();
+  const fs::path project = dir / "p.actuate.json";
+  const CliRun run = runCli("process " + quoted(simulatedSession()) +
+                            " --quiet --method global --no-free-space --global-rotations 512"
+                            " --max-hypotheses 5 --save-project " + quoted(project) + " --out " +
+                            quoted(dir / "out"));
+  ASSERT_EQ(run.exitCode, 0) << run.err;
+  EXPECT_NE(run.out.find("registration global"), std::string::npos) << run.out;
+  const nlohmann::json report = readJson(dir / "out" / "report.json");
+  const nlohmann::json& reg = report.at("registration");
+  EXPECT_EQ(reg.at("method"), "global");
+  EXPECT_EQ(reg.at("initial_from"), "global search");
+  for (const char* key : {"confident", "cost", "noise", "hypotheses", "unconstrained",
+                          "used_normals", "used_free_space", "free_space_points"})
+    EXPECT_TRUE(reg.contains(key)) << key;
+  EXPECT_EQ(reg.at("used_free_space"), false);
+  EXPECT_EQ(reg, readJson(dir / "out" / "transform.json"));
+  const nlohmann::json& params = report.at("parameters").at("registration");
+  EXPECT_EQ(params.at("method"), "global");
+  EXPECT_EQ(params.at("use_free_space"), false);
+  EXPECT_EQ(params.at("use_normals"), true);
+  EXPECT_EQ(params.at("global_rotations"), 512);
+  EXPECT_EQ(params.at("max_hypotheses"), 5);
+  const nlohmann::json saved = readJson(project).at("parameters").at("registration");
+  EXPECT_EQ(saved.at("use_free_space"), false);
+  EXPECT_EQ(saved.at("global_rotations"), 512);
+
+  const CliRun again = runCli("process --project " + quoted(project) + " --register --quiet --out " +
+                              quoted(dir / "again"));
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  const nlohmann::json rerun = readJson(dir / "again" / "report.json");
+  EXPECT_EQ(rerun.at("registration").at("method"), "global");
+  EXPECT_EQ(rerun.at("parameters").at("registration").at("use_free_space"), false);
+  EXPECT_EQ(rerun.at("parameters").at("registration").at("global_rotations"), 512);
+}
+
 }  // namespace actuate::test

@@ -128,4 +128,78 @@ TEST(Register, BunnyViewsGiveAValidTransform) {
   EXPECT_TRUE(readJson(again).at("sac_iterations").is_null()) << "ICP only: no SAC-IA figures";
 }
 
+TEST(Register, GlobalOnTwoCloudsUsesThePointsOnlyAndSaysSo) {
+  // A box's surface (12 x 8 x 5 cm, 5 mm grid) and a part of it moved: the flags must reach the
+  // parameters, and the file must say what ran and what it could not use. Accuracy is the
+  // registration tests' business.
+  const fs::path dir = testFolder();
+  std::vector<Eigen::Vector3d> box, part;
+  const Eigen::Vector3d size(0.12, 0.08, 0.05);
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {0.0, 1.0}) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (double a = 0; a <= size[u] + 1e-9; a += 0.005)
+        for (double b = 0; b <= size[v] + 1e-9; b += 0.005) {
+          Eigen::Vector3d p;
+          p[axis] = side * size[axis];
+          p[u] = a;
+          p[v] = b;
+          box.push_back(p);
+        }
+    }
+  Eigen::Matrix4d motion = Eigen::Matrix4d::Identity();
+  motion.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(0, 1, 2).normalized()).toRotationMatrix();
+  motion.topRightCorner<3, 1>() = Eigen::Vector3d(0.02, -0.01, 0.03);
+  for (std::size_t i = 0; i < box.size(); i += 3) part.push_back((motion * box[i].homogeneous()).head<3>());
+  writeAsciiPcd(box, dir / "target.pcd");
+  writeAsciiPcd(part, dir / "source.pcd");
+  const fs::path out = dir / "t.json";
+  const CliRun run = runCli("register " + quoted(dir / "source.pcd") + " " +
+                            quoted(dir / "target.pcd") +
+                            " --quiet --method global --no-normals --no-free-space"
+                            " --global-rotations 256 --global-candidates 2 --max-hypotheses 3"
+                            " --field-voxel 0.004 --normal-weight 0.25 --free-space-weight 0.5"
+                            " --unconstrained-rotation 4 --unconstrained-translation 0.008"
+                            " --global-translation-step 0.02 --out " + quoted(out));
+  ASSERT_EQ(run.exitCode, 0) << run.err;
+  const nlohmann::json t = readJson(out);
+  EXPECT_EQ(t.at("method"), "global");
+  EXPECT_EQ(t.at("initial_from"), "global search");
+  EXPECT_NE(t.at("message").get<std::string>().find("global: points only, no free space (no poses)"),
+            std::string::npos) << t.at("message");
+  EXPECT_NE(run.out.find("registration global"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("no free space (no poses)"), std::string::npos) << run.out;
+  EXPECT_EQ(t.at("used_free_space"), false);
+  EXPECT_EQ(t.at("used_normals"), false);
+  EXPECT_EQ(t.at("free_space_points"), 0);
+  EXPECT_TRUE(t.at("sac_iterations").is_null());
+  EXPECT_TRUE(t.at("confident").is_boolean());
+  EXPECT_TRUE(t.at("hypotheses").is_array());
+  EXPECT_TRUE(t.at("unconstrained").is_array());
+  const nlohmann::json& p = t.at("params");
+  EXPECT_EQ(p.at("method"), "global");
+  EXPECT_EQ(p.at("use_normals"), false);
+  EXPECT_EQ(p.at("use_free_space"), false);
+  EXPECT_EQ(p.at("global_rotations"), 256);
+  EXPECT_EQ(p.at("global_candidates"), 2);
+  EXPECT_EQ(p.at("max_hypotheses"), 3);
+  EXPECT_DOUBLE_EQ(p.at("field_voxel").get<double>(), 0.004);
+  EXPECT_DOUBLE_EQ(p.at("normal_weight").get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(p.at("free_space_weight").get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(p.at("unconstrained_rotation_deg").get<double>(), 4);
+  EXPECT_DOUBLE_EQ(p.at("unconstrained_translation").get<double>(), 0.008);
+  EXPECT_DOUBLE_EQ(p.at("global_translation_step").get<double>(), 0.02);
+
+  // Without the switches the terms stay on in the parameters (the defaults).
+  const CliRun plain = runCli("register " + quoted(dir / "source.pcd") + " " +
+                              quoted(dir / "target.pcd") +
+                              " --quiet --method global --global-rotations 256 --out " +
+                              quoted(dir / "plain.json"));
+  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  const nlohmann::json q = readJson(dir / "plain.json").at("params");
+  EXPECT_EQ(q.at("use_normals"), true);
+  EXPECT_EQ(q.at("use_free_space"), true);
+}
+
 }  // namespace actuate::test
