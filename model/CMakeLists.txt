@@ -5,9 +5,9 @@ target_include_directories(actuate_model PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINA
 target_link_libraries(actuate_model PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE actuate_warnings opencv_core opencv_imgproc PkgConfig::FFTW3F)
 target_include_directories(actuate_model SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${ACTUATE_PCL_INCLUDES})
-# PCL: only model/Registration.cpp includes it (slow to compile).
+# PCL: only model/Registration.cpp and model/Fpcs.cpp include it (slow to compile).
 target_compile_definitions(actuate_model PRIVATE ${ACTUATE_PCL_DEFINITIONS})
 target_link_libraries(actuate_model PRIVATE ${PCL_LIBRARIES})
 # GCC 12 reports Eigen's SSE loads inside PCL's templates as out of bounds (a known false
-# positive for Eigen 3.4 with GCC 12); only this file instantiates them.
-set_source_files_properties(Registration.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+# positive for Eigen 3.4 with GCC 12); only these files instantiate them.
+set_source_files_properties(Registration.cpp Fpcs.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")

@@ -1,7 +1,9 @@
 actuate_add_gtest(test_registration SOURCES test_registration.cpp test_density.cpp
-  test_registration_accuracy.cpp test_fpcs.cpp LIBS actuate_io actuate_sim)
+  test_registration_accuracy.cpp LIBS actuate_io actuate_sim)
 # The figures `evaluate` reports (model/RegistrationEvaluation), on constructed transforms.
 actuate_add_gtest(test_registration_evaluation SOURCES test_registration_evaluation.cpp
   LIBS actuate_model)
 # The distance field, the scorer, hypotheses, unconstrained directions and the global search.
 actuate_add_gtest(test_global SOURCES test_global.cpp LIBS actuate_io actuate_sim)
+# PCL's 4PCS (model/Fpcs.h): minutes per case on 2 cores.
+actuate_add_gtest(test_fpcs SOURCES test_fpcs.cpp LIBS actuate_io LABELS slow)
