@@ -11,7 +11,7 @@ target_link_libraries(bench_detection PRIVATE actuate_model benchmark::benchmark
   opencv_core PkgConfig::FFTW3F)
 target_include_directories(bench_detection SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# eval_registration: accuracy of automatic and seeded registration on simulated sessions.
+# eval_registration: every registration method side by side on the same simulated sessions.
 add_executable(eval_registration eval_registration.cpp)
 target_link_libraries(eval_registration PRIVATE actuate_sim actuate_warnings)
 
