@@ -153,6 +153,18 @@ TEST(Evaluate, HypothesesUnconstrainedDirectionsAndConfidentWrongAnswers) {
   EXPECT_EQ(r.at("along_unconstrained"), false);
   EXPECT_EQ(r.at("unconstrained_components")[0].at("within_range"), false);
 
+  // Confident and right (the truth moved 3 mm): no confident wrong answer.
+  Eigen::Matrix4d near = truth;
+  near(0, 3) += 0.003;
+  r = evaluateWith({{"matrix", rows(near)}, {"confident", true},
+                    {"hypotheses", {{{"matrix", rows(near)}, {"cost", 5e-6}}}}},
+                   "right");
+  EXPECT_EQ(r.at("within_5deg_1cm"), true);
+  EXPECT_EQ(r.at("right"), true);
+  EXPECT_EQ(r.at("confident"), true);
+  EXPECT_EQ(r.at("confident_wrong"), false);
+  EXPECT_NEAR(r.at("functional_point_moved_m").get<double>(), 0.003, 1e-9);
+
   // A file written before these keys: only the matrix, judged by itself.
   r = evaluateWith({{"matrix", rows(wrong)}}, "old");
   EXPECT_EQ(r.at("hypotheses"), 0);
