@@ -227,3 +227,9 @@ std::uint32_t DistanceField::nearestIndex(const Eigen::Vector3d& p) const {
 }
 
 }  // namespace actuate
+
+namespace actuate {
+
+Eigen::Vector3d DistanceField::surfaceNormal(const Eigen::Vector3d& p) const { return normals_[nearestIndex(p)]; }
+
+}  // namespace actuate

@@ -43,6 +43,10 @@ class DistanceField {
   // The model point nearest to p's voxel (its index into the cloud), and its normal (outward
   // when the cloud had normals; unit, sign arbitrary otherwise).
   std::uint32_t nearestIndex(const Eigen::Vector3d& p) const;
+  // The surface normal seen from p: that of the model point nearest p's voxel. (The field's
+  // gradient was tried: it points the wrong way inside thin walls, and matched the arrays'
+  // normals worse on the simulated tools.)
+  Eigen::Vector3d surfaceNormal(const Eigen::Vector3d& p) const;
   const Eigen::Vector3d& point(std::uint32_t i) const { return points_[i]; }
   const Eigen::Vector3d& normal(std::uint32_t i) const { return normals_[i]; }
   std::size_t modelSize() const { return points_.size(); }

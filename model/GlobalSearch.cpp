@@ -12,8 +12,8 @@ namespace actuate {
 
 namespace {
 
-// Farthest-point subsample of at most m indices (deterministic: starts from the point farthest
-// from the centroid), so that the coarse stage sees the whole extent of the contacts.
+}  // namespace
+
 std::vector<std::size_t> farthestPoints(const std::vector<Eigen::Vector3d>& pts, std::size_t m) {
   std::vector<std::size_t> out;
   if (pts.empty()) return out;
@@ -38,6 +38,8 @@ std::vector<std::size_t> farthestPoints(const std::vector<Eigen::Vector3d>& pts,
   }
   return out;
 }
+
+namespace {
 
 double angleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   const double c = std::clamp(((a * b.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
@@ -88,8 +90,12 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
     sub.contacts.push_back(terms.contacts[i]);
     if (s.useNormals) sub.normals.push_back(terms.normals[i]);
   }
-  if (s.useFreeSpace)
-    for (std::size_t i : farthestPoints(terms.freeSpace, 48)) sub.freeSpace.push_back(terms.freeSpace[i]);
+  if (s.useFreeSpace) {
+    const std::size_t n = terms.freeSpace.size(), keep = std::min<std::size_t>(n, 64);
+    for (std::size_t i = 0; i < keep; ++i) sub.freeSpace.push_back(terms.freeSpace[i * n / keep]);
+  }
+  // The subsample weighs its free space as the whole does.
+  sub.freeSpaceTotal = freeSpaceFactor(terms) * static_cast<double>(sub.contacts.size());
   const double step = params.globalTranslationStep;
   const double tau2 = step * step;
   const std::size_t m = sub.contacts.size();
@@ -120,7 +126,8 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
   if (rotations.empty()) throw Error("no rotation of the global search passes the upright prior");
 
   const double fsScale = s.useFreeSpace && !sub.freeSpace.empty()
-                             ? s.freeSpaceWeight * static_cast<double>(m) / static_cast<double>(sub.freeSpace.size())
+                             ? s.freeSpaceWeight * freeSpaceFactor(terms) * static_cast<double>(m) /
+                                   static_cast<double>(sub.freeSpace.size())
                              : 0.0;
   // Sum over the subsample (contacts, normal terms, free-space depths), stopping at `bound`.
   auto coarseScore = [&](const Eigen::Matrix3d& r, const std::vector<Eigen::Vector3d>& q,
@@ -132,10 +139,10 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
       const double d = field.distance(p);
       sum += std::min(d * d, tau2);
       if (s.useNormals && nq[i].squaredNorm() > 0.25) {
-        double gap = 1.0;
+        double gap = 0.3;  // PoseAnalysis's cap
         if (std::abs(d) <= step) {
-          const double c = field.normal(field.nearestIndex(p)).dot(nq[i]);
-          gap = 1.0 - (field.isSigned() ? c : std::abs(c));
+          const double c = field.surfaceNormal(p).dot(nq[i]);
+          gap = std::min(0.3, 1.0 - (field.isSigned() ? c : std::abs(c)));
         }
         sum += s.normalWeight * tau2 * gap;
       }
@@ -145,7 +152,9 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
     if (fsScale > 0) {
       double fs = 0;
       for (const auto& f : fq) {
-        const double depth = std::max(0.0, -field.distance(f + t) - s.freeSpaceMargin);
+        // A coarse pose is a grid step and a rotation sample off: only a free-space point
+        // deeper than that inside the model says the pose is wrong.
+        const double depth = std::max(0.0, -field.distance(f + t) - s.freeSpaceMargin - step);
         fs += std::min(depth * depth, tau2);
       }
       sum += fsScale * fs;
@@ -153,7 +162,11 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
     return sum;
   };
 
-  std::vector<Coarse> best(rotations.size());
+  // Per rotation, the best translations that lie at least two grid steps apart: along a barrel
+  // the coarse score hardly prefers one slide over another, and only the refinement (which sees
+  // the ends, a switch) can tell them apart.
+  constexpr std::size_t kPerRotation = 4;
+  std::vector<Coarse> best(rotations.size() * kPerRotation);
   auto work = [&](std::size_t from, std::size_t to) {
     std::vector<Eigen::Vector3d> q(m), nq(s.useNormals ? m : 0), fq(sub.freeSpace.size());
     for (std::size_t ri = from; ri < to; ++ri) {
@@ -162,24 +175,27 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
       for (std::size_t i = 0; i < nq.size(); ++i) nq[i] = r * sub.normals[i];
       for (std::size_t i = 0; i < fq.size(); ++i) fq[i] = r * sub.freeSpace[i];
       const Eigen::Vector3d rc = r * centroid;
-      double first = std::numeric_limits<double>::infinity(), second = first;
-      Eigen::Vector3d t1 = Eigen::Vector3d::Zero(), t2 = t1;
+      std::vector<std::pair<double, Eigen::Vector3d>> top;  // ascending score
+      const double apart = 2.0 * step;
       for (const auto& g : grid) {
         const Eigen::Vector3d t = g - rc;
-        const double sc = coarseScore(r, q, nq, fq, t, second);
-        if (sc < first) {
-          second = first;
-          t2 = t1;
-          first = sc;
-          t1 = t;
-        } else if (sc < second) {
-          second = sc;
-          t2 = t;
-        }
+        const double bound = top.size() < kPerRotation ? std::numeric_limits<double>::infinity() : top.back().first;
+        const double sc = coarseScore(r, q, nq, fq, t, bound);
+        if (sc >= bound) continue;
+        // A better one near a kept one replaces it; a worse one near a kept one is dropped.
+        bool dominated = false;
+        for (const auto& k : top)
+          if ((k.second - t).norm() < apart && k.first <= sc) dominated = true;
+        if (dominated) continue;
+        top.erase(std::remove_if(top.begin(), top.end(), [&](const auto& k) { return (k.second - t).norm() < apart; }),
+                  top.end());
+        top.insert(std::upper_bound(top.begin(), top.end(), sc, [](double v, const auto& k) { return v < k.first; }),
+                   {sc, t});
+        if (top.size() > kPerRotation) top.pop_back();
       }
-      // Each of the two best translations moved along the contacts' mean plane offset, twice.
-      Coarse c;
-      for (Eigen::Vector3d t : {t1, t2}) {
+      // Each moved along the contacts' mean plane offset, twice.
+      for (std::size_t j = 0; j < top.size(); ++j) {
+        Eigen::Vector3d t = top[j].second;
         for (int it = 0; it < 2; ++it) {
           Eigen::Vector3d shift = Eigen::Vector3d::Zero();
           int used = 0;
@@ -194,15 +210,12 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
           if (used == 0) break;
           t += shift / used;
         }
-        const double sc = coarseScore(r, q, nq, fq, t, std::numeric_limits<double>::infinity());
-        if (sc < c.score) {
-          c.score = sc;
-          c.t.setIdentity();
-          c.t.topLeftCorner<3, 3>() = r;
-          c.t.topRightCorner<3, 1>() = t;
-        }
+        Coarse c;
+        c.score = coarseScore(r, q, nq, fq, t, std::numeric_limits<double>::infinity());
+        c.t.topLeftCorner<3, 3>() = r;
+        c.t.topRightCorner<3, 1>() = t;
+        best[ri * kPerRotation + j] = c;
       }
-      best[ri] = c;
     }
   };
   const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 8);
@@ -218,17 +231,17 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
     report(0.7 * static_cast<double>(end) / static_cast<double>(rotations.size()));
   }
 
-  // The best coarse poses, distinct in rotation (20 deg) or translation (a grid step).
+  // The best coarse poses, distinct in rotation (15 deg) or translation (a grid step).
   std::vector<std::size_t> order(best.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return best[a].score < best[b].score; });
   std::vector<Eigen::Matrix4d> seeds;
-  const std::size_t maxSeeds = 40;
+  const std::size_t maxSeeds = 1500;
   for (std::size_t i : order) {
     if (!std::isfinite(best[i].score)) break;
     bool distinct = true;
     for (const auto& other : seeds)
-      if (angleBetween(other.topLeftCorner<3, 3>(), best[i].t.topLeftCorner<3, 3>()) < 20.0 * M_PI / 180.0 &&
+      if (angleBetween(other.topLeftCorner<3, 3>(), best[i].t.topLeftCorner<3, 3>()) < 15.0 * M_PI / 180.0 &&
           (other.topRightCorner<3, 1>() - best[i].t.topRightCorner<3, 1>()).norm() < step)
         distinct = false;
     if (!distinct) continue;
@@ -241,13 +254,40 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
     Eigen::Matrix4d t;
     double objective;
   };
-  std::vector<Final> refined;
+  // Every seed is refined on the subsample (cheap); the 40 best of those on every contact, then
+  // polished on the objective itself. The coarse score truncates at a grid step and cannot
+  // tell a right pose from its neighbours: the refinement does.
+  std::vector<Final> rough;
   for (std::size_t i = 0; i < seeds.size(); ++i) {
-    Eigen::Matrix4d t = refineOnField(field, sub, seeds[i], s, step, 6);
-    t = refineOnField(field, terms, t, s, 2.0 * s.truncation, 8);
-    refined.push_back({t, scorePose(field, terms, t, s).objective});
-    report(0.7 + 0.3 * static_cast<double>(i + 1) / static_cast<double>(seeds.size()));
+    const Eigen::Matrix4d t = refineOnField(field, sub, seeds[i], s, step, 6);
+    rough.push_back({t, scorePose(field, terms, t, s).objective});  // ranked on every contact
+    if (i % 32 == 31) report(0.7 + 0.15 * static_cast<double>(i + 1) / static_cast<double>(seeds.size()));
   }
+  std::stable_sort(rough.begin(), rough.end(), [](const Final& a, const Final& b) { return a.objective < b.objective; });
+  // Distinct basins only: seeds that refined to the same place are one.
+  std::vector<Final> basins;
+  for (const auto& r : rough) {
+    bool distinct = true;
+    for (const auto& b : basins)
+      if (displacement(sub.contacts, b.t, r.t) <= s.inlierDistance) distinct = false;
+    if (distinct) basins.push_back(r);
+    if (basins.size() >= 150) break;
+  }
+  // 150 basins: a tool that rolls freely (a flashlight) has a dozen distinct roll basins at each
+  // end, and the subsample's ranking must not let one end's fill the list.
+  std::vector<Final> refined;
+  for (std::size_t i = 0; i < basins.size(); ++i) {
+    const Eigen::Matrix4d t = refineOnField(field, terms, basins[i].t, s, 2.0 * s.truncation, 8);
+    refined.push_back({t, scorePose(field, terms, t, s).objective});
+    if (i % 16 == 15) report(0.85 + 0.1 * static_cast<double>(i + 1) / static_cast<double>(basins.size()));
+  }
+  std::stable_sort(refined.begin(), refined.end(), [](const Final& a, const Final& b) { return a.objective < b.objective; });
+  const std::size_t fine = std::min<std::size_t>(refined.size(), 24);
+  for (std::size_t i = 0; i < fine; ++i) {
+    refined[i].t = polishOnScore(field, terms, refined[i].t, s);
+    refined[i].objective = scorePose(field, terms, refined[i].t, s).objective;
+  }
+  refined.resize(fine);
   std::stable_sort(refined.begin(), refined.end(), [](const Final& a, const Final& b) { return a.objective < b.objective; });
   std::vector<Eigen::Matrix4d> out;
   for (const auto& f : refined) {
@@ -262,6 +302,7 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
     stats->rotations = static_cast<int>(rotations.size());
     stats->translations = static_cast<int>(grid.size());
     stats->refined = static_cast<int>(seeds.size());
+    stats->polished = static_cast<int>(fine);
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return out;

@@ -12,13 +12,18 @@
 
 namespace actuate {
 
+// Farthest-point subsample: at most m indices, starting from the point farthest from the
+// centroid (deterministic), so that a subsample keeps the whole extent.
+std::vector<std::size_t> farthestPoints(const std::vector<Eigen::Vector3d>& pts, std::size_t m);
+
 // n unit quaternions spread uniformly over SO(3) (super-Fibonacci spirals), deterministic.
 std::vector<Eigen::Quaterniond> superFibonacci(int n);
 
 struct GlobalSearchStats {
   int rotations = 0;      // of the SO(3) set tried (after the upright prior)
   int translations = 0;   // grid translations per rotation
-  int refined = 0;        // poses refined on the field
+  int refined = 0;        // coarse poses refined on the field (subsample)
+  int polished = 0;       // of those, refined on every contact and polished on the objective
   double seconds = 0;
 };
 

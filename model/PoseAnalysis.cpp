@@ -6,12 +6,15 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <cstdio>
-#include <cstdlib>
 
 namespace actuate {
 
 namespace {
+
+// A contact's normal term is capped at this (1 - cos, about 45 degrees): an array pressed
+// against an edge or a rim does not lie flat on either face, and such contacts must not outweigh
+// the rest.
+constexpr double kNormalGapCap = 0.3;
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
@@ -66,6 +69,12 @@ ScoreSettings scoreSettings(const RegistrationParams& params, const DistanceFiel
   return s;
 }
 
+double freeSpaceFactor(const ScoreTerms& terms) {
+  if (terms.contacts.empty()) return 0;
+  const double total = terms.freeSpaceTotal > 0 ? terms.freeSpaceTotal : static_cast<double>(terms.freeSpace.size());
+  return total / static_cast<double>(terms.contacts.size());
+}
+
 PoseScore scorePose(const DistanceField& field, const ScoreTerms& terms, const Eigen::Matrix4d& t,
                     const ScoreSettings& s) {
   PoseScore out;
@@ -82,11 +91,10 @@ PoseScore scorePose(const DistanceField& field, const ScoreTerms& terms, const E
     if (std::abs(d) <= s.inlierDistance) ++inliers;
     double e = point;
     if (s.useNormals && terms.normals[i].squaredNorm() > 0.25) {
-      double gap = 1.0;  // an outlier's normal says nothing: it pays as a perpendicular one
+      double gap = kNormalGapCap;  // an outlier's normal says nothing: it pays the most
       if (std::abs(d) <= s.truncation) {
-        const Eigen::Vector3d& n = field.normal(field.nearestIndex(p));
-        const double c = n.dot(r * terms.normals[i]);
-        gap = 1.0 - (field.isSigned() ? c : std::abs(c));
+        const double c = field.surfaceNormal(p).dot(r * terms.normals[i]);
+        gap = std::min(kNormalGapCap, 1.0 - (field.isSigned() ? c : std::abs(c)));
         normalSum += gap;
         ++normalCount;
       }
@@ -106,7 +114,8 @@ PoseScore scorePose(const DistanceField& field, const ScoreTerms& terms, const E
     }
     out.freeSpaceCost = fs / static_cast<double>(terms.freeSpace.size());
   }
-  out.objective = meanOf(out.perContact) + s.freeSpaceWeight * out.freeSpaceCost;
+  out.freeSpaceTerm = s.freeSpaceWeight * freeSpaceFactor(terms) * out.freeSpaceCost;
+  out.objective = meanOf(out.perContact) + out.freeSpaceTerm;
   return out;
 }
 
@@ -117,7 +126,7 @@ double noiseOf(const PoseScore& best, const ScoreSettings& s) {
 bool withinNoise(const PoseScore& best, const PoseScore& other, const ScoreSettings& s) {
   std::vector<double> delta(best.perContact.size());
   for (std::size_t i = 0; i < delta.size(); ++i) delta[i] = other.perContact[i] - best.perContact[i];
-  const double diff = meanOf(delta) + s.freeSpaceWeight * (other.freeSpaceCost - best.freeSpaceCost);
+  const double diff = meanOf(delta) + (other.freeSpaceTerm - best.freeSpaceTerm);
   return diff <= std::max(2.0 * standardError(delta), s.floor);
 }
 
@@ -172,7 +181,7 @@ Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& term
   const double nContacts = std::max<double>(1.0, static_cast<double>(terms.contacts.size()));
   const double fsWeight =
       s.useFreeSpace && !terms.freeSpace.empty()
-          ? std::sqrt(s.freeSpaceWeight * nContacts / static_cast<double>(terms.freeSpace.size()))
+          ? std::sqrt(s.freeSpaceWeight * freeSpaceFactor(terms) * nContacts / static_cast<double>(terms.freeSpace.size()))
           : 0.0;
   for (double tau : stages)
     for (int it = 0; it < iterationsPerStage; ++it) {
@@ -194,6 +203,25 @@ Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& term
         ++used;
       };
       for (const auto& q : terms.contacts) add(apply(t, q), 1.0, false);
+      // The normal term, w tau^2 (1 - cos) ~ w tau^2 |m - n|^2 / 2 for the contact's normal m
+      // (turned by the pose) and the model's n there: a turn w moves m by w x m.
+      if (s.useNormals) {
+        const double wn = s.normalWeight * tau * tau / 2;
+        const Eigen::Matrix3d r = t.topLeftCorner<3, 3>();
+        for (std::size_t i = 0; i < terms.contacts.size(); ++i) {
+          if (terms.normals[i].squaredNorm() < 0.25) continue;
+          const Eigen::Vector3d p = apply(t, terms.contacts[i]);
+          if (!(std::abs(field.distance(p)) < tau)) continue;
+          Eigen::Vector3d n = field.surfaceNormal(p);
+          const Eigen::Vector3d m = r * terms.normals[i];
+          if (!field.isSigned() && n.dot(m) < 0) n = -n;
+          if (1.0 - n.dot(m) >= kNormalGapCap) continue;  // capped: no gradient
+          Eigen::Matrix<double, 3, 6> j = Eigen::Matrix<double, 3, 6>::Zero();
+          j.leftCols<3>() << 0, m.z(), -m.y(), -m.z(), 0, m.x(), m.y(), -m.x(), 0;  // -[m]x
+          h += wn * j.transpose() * j;
+          g += wn * j.transpose() * (m - n);
+        }
+      }
       if (fsWeight > 0)
         for (const auto& q : terms.freeSpace) add(apply(t, q), fsWeight, true);
       if (used < 3) break;
@@ -214,6 +242,36 @@ Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& term
   return t;
 }
 
+Eigen::Matrix4d polishOnScore(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
+                              const ScoreSettings& s) {
+  double best = scorePose(field, terms, t, s).objective;
+  double turn = 4.0 * M_PI / 180.0, slide = 0.004;
+  while (turn > 0.05 * M_PI / 180.0 || slide > 0.00005) {
+    bool improved = true;
+    for (int round = 0; round < 8 && improved; ++round) {
+      improved = false;
+      const Eigen::Vector3d c = centroidOf(terms.contacts, t);
+      Eigen::Matrix4d bestStep = Eigen::Matrix4d::Identity();
+      for (int axis = 0; axis < 6; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          const Eigen::Vector3d e = Eigen::Vector3d::Unit(axis % 3);
+          const Eigen::Matrix4d step = axis < 3 ? screwMotion(e, c, sign * turn)
+                                                : screwMotion(e, c, 0.0, sign * slide * e);
+          const double o = scorePose(field, terms, step * t, s).objective;
+          if (o < best) {
+            best = o;
+            bestStep = step;
+            improved = true;
+          }
+        }
+      if (improved) t = bestStep * t;
+    }
+    turn *= 0.5;
+    slide *= 0.5;
+  }
+  return t;
+}
+
 Matrix6d informationMatrix(const DistanceField& field, const ScoreTerms& terms, const Eigen::Matrix4d& t,
                            const ScoreSettings& s, Eigen::Vector3d* centroid, double* radius) {
   std::vector<Eigen::Vector3d> moved, normals;
@@ -221,7 +279,7 @@ Matrix6d informationMatrix(const DistanceField& field, const ScoreTerms& terms, 
     const Eigen::Vector3d p = apply(t, q);
     if (!(std::abs(field.distance(p)) <= s.truncation)) continue;
     moved.push_back(p);
-    normals.push_back(field.normal(field.nearestIndex(p)));
+    normals.push_back(field.surfaceNormal(p));
   }
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : moved) c += p;
@@ -309,9 +367,6 @@ std::vector<UnconstrainedDirection> unconstrainedDirections(const DistanceField&
       };
     }
     if (!d.axis.allFinite()) continue;
-    if (std::getenv("ACTUATE_DEBUG_UNC"))
-      std::fprintf(stderr, "candidate type %d axis %.3f %.3f %.3f point %.4f %.4f %.4f noise %.3g\n",
-                   (int)d.type, d.axis.x(), d.axis.y(), d.axis.z(), d.point.x(), d.point.y(), d.point.z(), noise);
     // Profile: step out both ways until the objective rises above the noise.
     const int steps = 90;
     double reach = 0;

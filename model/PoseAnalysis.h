@@ -19,13 +19,19 @@ struct ScoreTerms {
   std::vector<Eigen::Vector3d> contacts;
   std::vector<Eigen::Vector3d> normals;  // outward surface normals; empty, or one per contact (zero: unknown)
   std::vector<Eigen::Vector3d> freeSpace;
+  // How many free-space points `freeSpace` stands for (it may be a thinned sample; 0: itself).
+  // Each weighs in the objective as much as a contact.
+  double freeSpaceTotal = 0;
 };
+
+// The free-space term's factor: the points it stands for per contact.
+double freeSpaceFactor(const ScoreTerms& terms);
 
 struct ScoreSettings {
   double truncation = 0.01;  // m: a contact farther than this costs truncation^2
   bool useNormals = false;
   bool useFreeSpace = false;
-  double normalWeight = 0.5;
+  double normalWeight = 0.3;
   double freeSpaceWeight = 1.0;
   double freeSpaceMargin = 0.002;  // m of depth forgiven (a pad's thickness, FK error)
   double inlierDistance = 0.01;
@@ -43,7 +49,9 @@ struct PoseScore {
   double cost = 0;            // mean truncated squared distance of the contacts, m^2
   double normalCost = 0;      // mean (1 - cos) over the inlier contacts with a normal
   double freeSpaceCost = 0;   // mean truncated squared depth of the free-space points, m^2
-  double objective = 0;       // cost + normal and free-space terms, m^2
+  // cost + the normal term + freeSpaceWeight * freeSpaceFactor * freeSpaceCost, m^2
+  double objective = 0;
+  double freeSpaceTerm = 0;   // the last of those
   double inlierFraction = 0;  // contacts within inlierDistance
   std::vector<double> perContact;  // each contact's share of the objective (point + normal term)
 };
@@ -74,6 +82,13 @@ std::vector<PoseHypothesis> selectHypotheses(const DistanceField& field, const S
 // contacts' centroid, through truncations from `startTruncation` down to s.truncation.
 Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
                               const ScoreSettings& s, double startTruncation, int iterationsPerStage = 8);
+
+// A pattern search on the objective itself (turns about the contacts' centroid and slides
+// along the axes, halving from 4 deg / 4 mm to 0.05 deg / 0.05 mm): Gauss-Newton minimises
+// the plane distances of the inliers, which is not quite the truncated, normal- and
+// free-space-weighted objective that ranks the poses.
+Eigen::Matrix4d polishOnScore(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
+                              const ScoreSettings& s);
 
 // The 6x6 information matrix of the point-to-plane cost at `t` over the inlier contacts, in the
 // model frame about the moved contacts' centroid (rotation rows scaled by their RMS radius, so

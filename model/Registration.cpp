@@ -24,6 +24,7 @@
 #include <optional>
 
 #include "Error.h"
+#include "Fpcs.h"
 #include "GlobalSearch.h"
 #include "PoseAnalysis.h"
 #include "Random.h"
@@ -346,8 +347,16 @@ ScoreTerms termsOf(const RegistrationInput& input) {
       n = std::isfinite(len) && len > 1e-9 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
     }
   }
+  // Free space thinned to at most 512 points by an even stride: every pose scored pays for each
+  // point. (Not the points farthest apart: those are the transits far from the tool, and the
+  // informative ones are the last centimetres before a touch.)
+  std::vector<Eigen::Vector3d> free;
   for (const auto& q : input.freeSpace)
-    if (q.allFinite()) t.freeSpace.push_back(q);
+    if (q.allFinite()) free.push_back(q);
+  const std::size_t keep = 512;
+  t.freeSpaceTotal = static_cast<double>(free.size());
+  for (std::size_t i = 0; i < std::min(keep, free.size()); ++i)
+    t.freeSpace.push_back(free[i * free.size() / std::min(keep, free.size())]);
   return t;
 }
 
@@ -739,7 +748,28 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
     result.candidates = static_cast<int>(starts.size());
     result.initialFrom = seed ? "seed" : "identity";
   } else if (params.method == RegistrationParams::Method::FpcsIcp) {
-    throw Error("fpcs+icp is not built into this version yet");
+    FpcsParams fp;
+    fp.seed = params.seed;
+    const auto found = fpcsCandidates(source, d_->target, fp,
+                                      [&](double f) { return !progress || progress(0.05 + 0.6 * f); });
+    if (found.empty()) throw Error("4PCS found no congruent set of 4 points between the event cloud and the model");
+    // Each candidate through ICP; the lowest SAC-IA error after ICP wins, as for SAC-IA.
+    double bestError = unbounded;
+    const std::size_t keep = std::min<std::size_t>(found.size(), static_cast<std::size_t>(std::max(1, params.sacCandidates)));
+    for (std::size_t i = 0; i < keep; ++i) {
+      const Refined r = d_->refine(src, found[i].transform, params);
+      tried.push_back(r.transform);
+      const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
+      if (i == 0 || e < bestError) {
+        bestError = e;
+        best = r;
+        result.initial = found[i].transform;
+      }
+      report(0.65 + 0.3 * double(i + 1) / keep);
+    }
+    result.candidates = static_cast<int>(keep);
+    result.initialFrom = "fpcs";
+    result.message = "4PCS then ICP (" + std::to_string(result.candidates) + " candidates)";
   } else {
     if (!(params.featureRadius > params.normalRadius))
       throw Error("the feature radius must exceed the normal radius");

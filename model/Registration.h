@@ -30,12 +30,13 @@ struct RegistrationParams {
   double fieldVoxel = 0.003;  // m, the distance field's voxel (cached per model and voxel)
   // Terms of the score beyond the contacts' distances, each separately switchable. Normals:
   // each contact's normal (the array's -z at the touch) against the model's normal there,
-  // weight * (1 - cos) in units of the truncation distance squared. Free space: the array
-  // positions on the way to a touch lie outside the object; a pose that puts them inside pays
-  // weight * depth^2 (truncated), averaged over them. Both need a model with normals.
+  // weight * (1 - cos, capped at 0.3) in units of the truncation distance squared. Free space:
+  // the array positions on the way to a touch lie outside the object; a pose that puts one
+  // inside pays weight * depth^2 (truncated), each point weighing as much as a contact. Both
+  // need a model with normals (free space: oriented ones).
   bool useNormals = true;
   bool useFreeSpace = true;
-  double normalWeight = 0.5;
+  double normalWeight = 0.3;
   double freeSpaceWeight = 1.0;
   // --- Hypotheses and unconstrained directions (every method) ---
   // A direction is reported as unconstrained when the pose can move along it by more than

@@ -345,6 +345,9 @@ TEST(GlobalSessions, Experiment) {
     for (const char* m : {"global", "sac-ia+icp"}) {
       RegistrationParams p;
       p.method = methodFromString(m);
+      if (std::getenv("ACTUATE_NO_NORMALS")) p.useNormals = false;
+      if (std::getenv("ACTUATE_NO_FREE")) p.useFreeSpace = false;
+      if (std::getenv("ACTUATE_ROTATIONS")) p.globalRotations = std::atoi(std::getenv("ACTUATE_ROTATIONS"));
       const RegistrationResult r = reg.align(input, p);
       bool among = false;
       for (const auto& h : r.hypotheses)
@@ -355,6 +358,21 @@ TEST(GlobalSessions, Experiment) {
                   r.cost * 1e6, reg.score(input, truth, p).cost * 1e6, r.hypotheses.size(), among,
                   r.unconstrained.size(), r.confident, r.seconds, r.fieldSeconds, input.contacts.size(),
                   input.freeSpace.size());
+      {
+        const RegistrationResult tr = reg.score(input, truth, p);
+        const Eigen::AngleAxisd e(Eigen::Matrix3d(r.transform.topLeftCorner<3, 3>() * truth.topLeftCorner<3, 3>().transpose()));
+        std::printf("    objective %.2f (truth %.2f) normals %d fs %d (%d) noise %.2f  err axis %.2f %.2f %.2f; truth hyp %zu unc %zu\n",
+                    r.hypotheses.empty() ? -1.0 : r.hypotheses[0].objective * 1e6,
+                    tr.hypotheses.empty() ? -1.0 : tr.hypotheses[0].objective * 1e6, r.usedNormals, r.usedFreeSpace,
+                    r.freeSpacePoints, r.noise * 1e6, e.axis().x(), e.axis().y(), e.axis().z(), tr.hypotheses.size(), tr.unconstrained.size());
+        for (const auto& h : r.hypotheses)
+          std::printf("      hyp err %6.1f deg %5.1f mm objective %.2f cost %.2f normal %.3f fs %.2f\n", rotationErrorDeg(h.transform, truth),
+                      1000 * translationError(h.transform, truth), h.objective * 1e6, h.cost * 1e6, h.normalCost, h.freeSpaceCost * 1e6);
+        if (!tr.hypotheses.empty()) {
+          const auto& h = tr.hypotheses[0];
+          std::printf("      TRUTH objective %.2f cost %.2f normal %.3f fs %.2f\n", h.objective * 1e6, h.cost * 1e6, h.normalCost, h.freeSpaceCost * 1e6);
+        }
+      }
       for (const auto& d : r.unconstrained)
         std::printf("    %s axis %.2f %.2f %.2f range %s\n",
                     d.type == UnconstrainedDirection::Type::Rotation ? "rotation" : "translation", d.axis.x(),
