@@ -24,6 +24,7 @@
 //            built per session, so included)
 // A registration that throws counts as wrong everywhere, with its reason printed.
 //   eval_registration [--seeds N] [--rows drill:20,drill:40,...] [--methods a,b,...] [--csv FILE]
+//                     [--max-tilt DEG]   (the upright prior, RegistrationParams::maxTiltDeg, for every method)
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -62,7 +63,7 @@ std::vector<std::string> split(const std::string& s, char sep) {
 [[noreturn]] void usage(const std::string& problem) {
   std::fprintf(stderr,
                "eval_registration: %s\nusage: eval_registration [--seeds N] [--rows TOOL:TRIALS,...] "
-               "[--methods M,...] [--csv FILE]\n",
+               "[--methods M,...] [--csv FILE] [--max-tilt DEG]\n",
                problem.c_str());
   std::exit(2);
 }
@@ -70,8 +71,11 @@ std::vector<std::string> split(const std::string& s, char sep) {
 const std::vector<std::string> kAllMethods = {"sac-ia+icp", "fpcs+icp", "fpcs-direct", "global",
                                               "global-no-normals", "global-no-free-space", "global-points"};
 
+double maxTiltDeg = RegistrationParams{}.maxTiltDeg;
+
 RegistrationParams paramsFor(const std::string& method) {
   RegistrationParams p;
+  p.maxTiltDeg = maxTiltDeg;
   if (method == "sac-ia+icp") p.method = RegistrationParams::Method::SacIaIcp;
   if (method == "fpcs+icp") p.method = RegistrationParams::Method::FpcsIcp;
   if (method.rfind("global", 0) == 0) p.method = RegistrationParams::Method::Global;
@@ -217,6 +221,8 @@ int main(int argc, char** argv) {
         if (parts.size() != 2 || trials < 1) usage("--rows: '" + r + "' is not TOOL:TRIALS");
         rows.push_back({parts[0], trials});
       }
+    } else if (flag == "--max-tilt") {
+      maxTiltDeg = std::atof(value.c_str());
     } else if (flag == "--csv") {
       csvPath = value;
     } else {
