@@ -7,3 +7,5 @@ actuate_add_gtest(test_registration_evaluation SOURCES test_registration_evaluat
 actuate_add_gtest(test_global SOURCES test_global.cpp LIBS actuate_io actuate_sim)
 # PCL's 4PCS (model/Fpcs.h): minutes per case on 2 cores.
 actuate_add_gtest(test_fpcs SOURCES test_fpcs.cpp LIBS actuate_io LABELS slow)
+# The global search on simulated drill, flashlight and stapler sessions (3 seeds each, ~1 min).
+actuate_add_gtest(test_global_sessions SOURCES test_global_sessions.cpp LIBS actuate_io actuate_sim LABELS slow)
