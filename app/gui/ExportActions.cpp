@@ -61,7 +61,9 @@ void ExportActions::writeTransform(const QString& file) const {
   record.params = doc_->params().registration;
   const std::string& origin = doc_->transformOrigin();
   record.madeBy = origin;
-  record.initialFrom = origin == "registration" ? "sac-ia"
+  // A registration says which method started it (global search, sac-ia, fpcs).
+  const RegistrationResult* reg = doc_->registration();
+  record.initialFrom = origin == "registration" ? (reg && !reg->initialFrom.empty() ? reg->initialFrom : "sac-ia")
                        : origin == "none"       ? "identity"
                        : origin == "refinement" ? "previous transform"
                                                 : origin;

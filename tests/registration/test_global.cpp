@@ -211,6 +211,31 @@ TEST(Unconstrained, ACylinderPatchLeavesItsRollAndItsSlide) {
   EXPECT_NEAR(*slide->range, 0.11, 0.015);
 }
 
+// On a barrel only 14 cm long the same 8 cm patch slides 3 cm either way: reported against a
+// 1 cm tolerance with that range, not against a 5 cm one.
+TEST(Unconstrained, ASlideIsReportedOnlyBeyondTheTolerance) {
+  const Mesh mesh = cylinderMesh(0.025, 0.14);
+  const DistanceField field = DistanceField::build(sample(mesh, 20000));
+  std::vector<Eigen::Vector3d> pts, normals;
+  Random rng(5);
+  for (int i = 0; i < 200; ++i) {
+    const double a = rng.uniform(-1.0, 1.0);
+    pts.emplace_back(0.025 * std::cos(a), 0.025 * std::sin(a), rng.uniform(-0.04, 0.04));
+    normals.emplace_back(std::cos(a), std::sin(a), 0);
+  }
+  const Eigen::Matrix4d truth = pose({1, 0, 1}, 30, {0.4, 0.0, 0.1});
+  const ScoreTerms terms = robotTerms(pts, normals, truth, 0.0005, 6);
+  const ScoreSettings s = settingsFor(field, terms);
+  const auto tight = unconstrainedDirections(field, terms, truth, s, 5.0, 0.01);
+  const auto* slide = find(tight, UnconstrainedDirection::Type::Translation, Eigen::Vector3d::UnitZ());
+  ASSERT_NE(slide, nullptr);
+  ASSERT_TRUE(slide->range.has_value());
+  EXPECT_NEAR(*slide->range, 0.03, 0.008);  // the profile's step is the extent / 90, 2.6 mm
+  const auto loose = unconstrainedDirections(field, terms, truth, s, 5.0, 0.05);
+  EXPECT_EQ(find(loose, UnconstrainedDirection::Type::Translation, Eigen::Vector3d::UnitZ()), nullptr);
+  EXPECT_NE(find(loose, UnconstrainedDirection::Type::Rotation, Eigen::Vector3d::UnitZ()), nullptr);  // the roll stays
+}
+
 // Contacts on the three faces at a box corner pin every motion down.
 TEST(Unconstrained, ABoxCornerLeavesNothing) {
   const Mesh mesh = boxMesh({0.2, 0.15, 0.1});
