@@ -6,18 +6,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "model/DistanceField.h"
 #include "model/GlobalSearch.h"
-#include "model/Pipeline.h"
 #include "model/PoseAnalysis.h"
 #include "model/Random.h"
 #include "model/Registration.h"
-#include "sim/SessionSimulator.h"
-#include "sim/ToolModel.h"
 
 using namespace actuate;
 
@@ -334,76 +330,3 @@ TEST(GlobalSearch, SuperFibonacciRotationsCoverSO3) {
 
 }  // namespace
 
-namespace {
-
-// ACTUATE_GLOBAL_EXPERIMENT="tool trials seed..." prints what each method makes of a session.
-TEST(GlobalSessions, Experiment) {
-  const char* spec = std::getenv("ACTUATE_GLOBAL_EXPERIMENT");
-  if (!spec) GTEST_SKIP() << "set ACTUATE_GLOBAL_EXPERIMENT";
-  std::istringstream in(spec);
-  std::string toolName;
-  int trials = 0;
-  in >> toolName >> trials;
-  const ToolModel tool = builtinToolModel(toolName);
-  SamplingOptions o;
-  o.count = 20000;
-  const PointCloud model = sampleSurface(tool.mesh, o);
-  std::uint64_t seed;
-  while (in >> seed) {
-    SimulatorParams sim;
-    sim.trials = trials;
-    sim.seed = seed;
-    const Session session = simulateSession(tool, sim);
-    const Eigen::Matrix4d truth = session.groundTruth->modelFromRobot;
-    Pipeline pipeline(session, model);
-    pipeline.detect(DetectionParams{});
-    RegistrationInput input;
-    for (const auto* part : {&pipeline.detection()->clouds.tactile, &pipeline.detection()->clouds.positive,
-                             &pipeline.detection()->clouds.negative})
-      for (const auto& p : *part) {
-        input.contacts.points.push_back(p.position);
-        input.contacts.normals.push_back(p.normal);
-      }
-    for (const auto& f : pipeline.detection()->clouds.freeSpace) input.freeSpace.push_back(f.position);
-    Registration reg;
-    reg.setTarget(model);
-    for (const char* m : {"global", "sac-ia+icp"}) {
-      RegistrationParams p;
-      p.method = methodFromString(m);
-      if (std::getenv("ACTUATE_NO_NORMALS")) p.useNormals = false;
-      if (std::getenv("ACTUATE_NO_FREE")) p.useFreeSpace = false;
-      if (std::getenv("ACTUATE_ROTATIONS")) p.globalRotations = std::atoi(std::getenv("ACTUATE_ROTATIONS"));
-      const RegistrationResult r = reg.align(input, p);
-      bool among = false;
-      for (const auto& h : r.hypotheses)
-        among = among || (rotationErrorDeg(h.transform, truth) < 5 && translationError(h.transform, truth) < 0.01);
-      std::printf("%s %d seed %llu %-10s err %6.1f deg %5.1f mm cost %.2f mm2 (truth %.2f) hyp %zu among %d unc %zu conf %d  %.2fs field %.2fs  n=%zu fs=%zu\n",
-                  toolName.c_str(), trials, static_cast<unsigned long long>(seed), m,
-                  rotationErrorDeg(r.transform, truth), 1000 * translationError(r.transform, truth),
-                  r.cost * 1e6, reg.score(input, truth, p).cost * 1e6, r.hypotheses.size(), among,
-                  r.unconstrained.size(), r.confident, r.seconds, r.fieldSeconds, input.contacts.size(),
-                  input.freeSpace.size());
-      {
-        const RegistrationResult tr = reg.score(input, truth, p);
-        const Eigen::AngleAxisd e(Eigen::Matrix3d(r.transform.topLeftCorner<3, 3>() * truth.topLeftCorner<3, 3>().transpose()));
-        std::printf("    objective %.2f (truth %.2f) normals %d fs %d (%d) noise %.2f  err axis %.2f %.2f %.2f; truth hyp %zu unc %zu\n",
-                    r.hypotheses.empty() ? -1.0 : r.hypotheses[0].objective * 1e6,
-                    tr.hypotheses.empty() ? -1.0 : tr.hypotheses[0].objective * 1e6, r.usedNormals, r.usedFreeSpace,
-                    r.freeSpacePoints, r.noise * 1e6, e.axis().x(), e.axis().y(), e.axis().z(), tr.hypotheses.size(), tr.unconstrained.size());
-        for (const auto& h : r.hypotheses)
-          std::printf("      hyp err %6.1f deg %5.1f mm objective %.2f cost %.2f normal %.3f fs %.2f\n", rotationErrorDeg(h.transform, truth),
-                      1000 * translationError(h.transform, truth), h.objective * 1e6, h.cost * 1e6, h.normalCost, h.freeSpaceCost * 1e6);
-        if (!tr.hypotheses.empty()) {
-          const auto& h = tr.hypotheses[0];
-          std::printf("      TRUTH objective %.2f cost %.2f normal %.3f fs %.2f\n", h.objective * 1e6, h.cost * 1e6, h.normalCost, h.freeSpaceCost * 1e6);
-        }
-      }
-      for (const auto& d : r.unconstrained)
-        std::printf("    %s axis %.2f %.2f %.2f range %s\n",
-                    d.type == UnconstrainedDirection::Type::Rotation ? "rotation" : "translation", d.axis.x(),
-                    d.axis.y(), d.axis.z(), d.range ? std::to_string(*d.range).c_str() : "unbounded");
-    }
-  }
-}
-
-}  // namespace
