@@ -91,8 +91,8 @@ std::vector<Eigen::Matrix4d> globalSearch(const DistanceField& field, const Scor
     if (s.useNormals) sub.normals.push_back(terms.normals[i]);
   }
   if (s.useFreeSpace) {
-    const std::size_t n = terms.freeSpace.size(), keep = std::min<std::size_t>(n, 64);
-    for (std::size_t i = 0; i < keep; ++i) sub.freeSpace.push_back(terms.freeSpace[i * n / keep]);
+    const std::size_t n = terms.freeSpace.size(), taken = std::min<std::size_t>(n, 64);
+    for (std::size_t i = 0; i < taken; ++i) sub.freeSpace.push_back(terms.freeSpace[i * n / taken]);
   }
   // The subsample weighs its free space as the whole does.
   sub.freeSpaceTotal = freeSpaceFactor(terms) * static_cast<double>(sub.contacts.size());

@@ -83,10 +83,6 @@ class NearestPoint {
   std::vector<Node> nodes_;
 };
 
-double rotationAngleDeg(const Eigen::Matrix3d& R) {
-  return Eigen::AngleAxisd(R).angle() * 180.0 / kPi;
-}
-
 }  // namespace
 
 Eigen::Matrix4d registrationError(const Eigen::Matrix4d& estimate, const Eigen::Matrix4d& truth) {

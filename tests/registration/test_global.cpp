@@ -120,7 +120,9 @@ TEST(DistanceField, MatchesTheBruteForceDistanceToTheMeshAndItsSign) {
     const double d = field.distance(p);
     (exact <= 0.01 ? worst : worstFar) = std::max(exact <= 0.01 ? worst : worstFar, std::abs(std::abs(d) - exact));
     // The sign is only asked of points clearly off the surface (the field's voxel is 3 mm).
-    if (exact > 0.003) EXPECT_EQ(d < 0, inside) << p.transpose() << " exact " << exact << " field " << d;
+    if (exact > 0.003) {
+      EXPECT_EQ(d < 0, inside) << p.transpose() << " exact " << exact << " field " << d;
+    }
     ++checked;
   }
   EXPECT_GT(checked, 1000);
@@ -304,9 +306,9 @@ TEST(Scorer, NormalsAndFreeSpaceEachBreakATieOfTheContacts) {
   const std::vector<Eigen::Matrix4d> both{down, truth};
   const auto contactsOnly = selectHypotheses(field, terms, both, settingsFor(field, terms, false, false), 8);
   EXPECT_EQ(contactsOnly.size(), 2u) << "the contacts alone should not tell the two apart";
-  for (const auto& [normals, freeSpace] : {std::pair{true, false}, std::pair{false, true}}) {
-    const auto h = selectHypotheses(field, terms, both, settingsFor(field, terms, normals, freeSpace), 8);
-    ASSERT_EQ(h.size(), 1u) << "normals " << normals << ", free space " << freeSpace;
+  for (const auto& [useNormals, useFreeSpace] : {std::pair{true, false}, std::pair{false, true}}) {
+    const auto h = selectHypotheses(field, terms, both, settingsFor(field, terms, useNormals, useFreeSpace), 8);
+    ASSERT_EQ(h.size(), 1u) << "normals " << useNormals << ", free space " << useFreeSpace;
     EXPECT_LT(translationError(h[0].transform, truth), 1e-9);
   }
 }
