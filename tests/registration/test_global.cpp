@@ -178,17 +178,23 @@ TEST(Unconstrained, APlanePatchLeavesTwoSlidesAndOneTurn) {
     }
 }
 
-// Contacts on a third of a long cylinder's side: its roll about the axis and its slide along it.
-TEST(Unconstrained, ACylinderPatchLeavesItsRollAndItsSlide) {
-  const Mesh mesh = cylinderMesh(0.025, 0.3);
-  const DistanceField field = DistanceField::build(sample(mesh, 30000));
-  std::vector<Eigen::Vector3d> pts, normals;
+// 200 contacts on a third of the side of a 2.5 cm barrel (2 rad around, 8 cm along), with their
+// outward normals.
+void barrelPatch(std::vector<Eigen::Vector3d>& pts, std::vector<Eigen::Vector3d>& normals) {
   Random rng(5);
   for (int i = 0; i < 200; ++i) {
     const double a = rng.uniform(-1.0, 1.0);
     pts.emplace_back(0.025 * std::cos(a), 0.025 * std::sin(a), rng.uniform(-0.04, 0.04));
     normals.emplace_back(std::cos(a), std::sin(a), 0);
   }
+}
+
+// Contacts on a third of a long cylinder's side: its roll about the axis and its slide along it.
+TEST(Unconstrained, ACylinderPatchLeavesItsRollAndItsSlide) {
+  const Mesh mesh = cylinderMesh(0.025, 0.3);
+  const DistanceField field = DistanceField::build(sample(mesh, 30000));
+  std::vector<Eigen::Vector3d> pts, normals;
+  barrelPatch(pts, normals);
   const Eigen::Matrix4d truth = pose({0, 1, 1}, 70, {0.5, 0.1, 0.0});
   const ScoreTerms terms = robotTerms(pts, normals, truth, 0.0005, 6);
   const auto dirs = unconstrainedDirections(field, terms, truth, settingsFor(field, terms), 5.0, 0.01);
@@ -215,12 +221,7 @@ TEST(Unconstrained, ASlideIsReportedOnlyBeyondTheTolerance) {
   const Mesh mesh = cylinderMesh(0.025, 0.14);
   const DistanceField field = DistanceField::build(sample(mesh, 20000));
   std::vector<Eigen::Vector3d> pts, normals;
-  Random rng(5);
-  for (int i = 0; i < 200; ++i) {
-    const double a = rng.uniform(-1.0, 1.0);
-    pts.emplace_back(0.025 * std::cos(a), 0.025 * std::sin(a), rng.uniform(-0.04, 0.04));
-    normals.emplace_back(std::cos(a), std::sin(a), 0);
-  }
+  barrelPatch(pts, normals);
   const Eigen::Matrix4d truth = pose({1, 0, 1}, 30, {0.4, 0.0, 0.1});
   const ScoreTerms terms = robotTerms(pts, normals, truth, 0.0005, 6);
   const ScoreSettings s = settingsFor(field, terms);
