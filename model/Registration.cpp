@@ -677,6 +677,22 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
   std::vector<Eigen::Matrix4d> tried;  // every candidate's result, for the hypotheses
 
   Refined best;
+  // SAC-IA's and 4PCS's candidates each through ICP; the lowest SAC-IA error after ICP wins.
+  auto refineCandidates = [&](const std::vector<Eigen::Matrix4d>& starts, double from, double span) {
+    double bestError = unbounded;
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      const Refined r = d_->refine(src, starts[i], params);
+      tried.push_back(r.transform);
+      const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
+      if (i == 0 || e < bestError) {
+        bestError = e;
+        best = r;
+        result.initial = starts[i];
+      }
+      report(from + span * double(i + 1) / starts.size());
+    }
+    result.candidates = static_cast<int>(starts.size());
+  };
   if (!seed && params.method == RegistrationParams::Method::Global) {
     GlobalSearchStats stats;
     const auto poses = globalSearch(*d_->field, terms, params, settings, params.globalCandidates, &stats,
@@ -753,21 +769,10 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
     const auto found = fpcsCandidates(source, d_->target, fp,
                                       [&](double f) { return !progress || progress(0.05 + 0.6 * f); });
     if (found.empty()) throw Error("4PCS found no congruent set of 4 points between the event cloud and the model");
-    // Each candidate through ICP; the lowest SAC-IA error after ICP wins, as for SAC-IA.
-    double bestError = unbounded;
     const std::size_t keep = std::min<std::size_t>(found.size(), static_cast<std::size_t>(std::max(1, params.sacCandidates)));
-    for (std::size_t i = 0; i < keep; ++i) {
-      const Refined r = d_->refine(src, found[i].transform, params);
-      tried.push_back(r.transform);
-      const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
-      if (i == 0 || e < bestError) {
-        bestError = e;
-        best = r;
-        result.initial = found[i].transform;
-      }
-      report(0.65 + 0.3 * double(i + 1) / keep);
-    }
-    result.candidates = static_cast<int>(keep);
+    std::vector<Eigen::Matrix4d> starts;
+    for (std::size_t i = 0; i < keep; ++i) starts.push_back(found[i].transform);
+    refineCandidates(starts, 0.65, 0.3);
     result.initialFrom = "fpcs";
     result.message = "4PCS then ICP (" + std::to_string(result.candidates) + " candidates)";
   } else {
@@ -783,20 +788,9 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
       throw Error("SAC-IA found no hypothesis in " + std::to_string(params.sacIterations) + " draws (" +
                   std::to_string(result.sacCollinear) +
                   " on a line; the rest failed pre-rejection or the upright prior: is it too strict?)");
-    // Each candidate through ICP; the lowest error after ICP wins.
-    double bestError = unbounded;
-    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-      const Refined r = d_->refine(src, hypotheses[i].transform, params);
-      tried.push_back(r.transform);
-      const double e = d_->error(source.points, all, r.transform, threshold, unbounded);
-      if (i == 0 || e < bestError) {
-        bestError = e;
-        best = r;
-        result.initial = hypotheses[i].transform;
-      }
-      report(0.7 + 0.25 * double(i + 1) / hypotheses.size());
-    }
-    result.candidates = static_cast<int>(hypotheses.size());
+    std::vector<Eigen::Matrix4d> starts;
+    for (const auto& h : hypotheses) starts.push_back(h.transform);
+    refineCandidates(starts, 0.7, 0.25);
     result.initialFrom = "sac-ia";
     result.message = "SAC-IA then ICP (" + std::to_string(result.candidates) + " candidates)";
   }
