@@ -4,8 +4,11 @@
 // tactile arrays' readings, their poses from forward kinematics (with its errors), the microphone
 // (background, motors, the tool's own sound when it actuates), and the ground truth.
 // Returns the Session in memory; io/ writes it. Deterministic for a seed.
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "sim/AudioSynth.h"
 #include "model/Session.h"
@@ -13,8 +16,19 @@
 
 namespace actuate {
 
+// A touch the robot is told to make (issue 15's closed loop): one array approaches `point`
+// along `approach` and touches whatever the true object presents on that line, or nothing.
+struct ProbeTouch {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();           // robot frame, m
+  Eigen::Vector3d approach = -Eigen::Vector3d::UnitZ();      // unit: from the hand towards the surface
+  std::string array;                                         // a tactile array's name
+};
+
 struct SimulatorParams {
   int trials = 120;        // behaviour executions
+  // Probe trials appended after the `trials` random ones, in order. The object's pose and the
+  // earlier trials stay the same for the same seed, so a session can be extended later.
+  std::vector<ProbeTouch> probes;
   std::uint64_t seed = 1;  // the whole session follows from it
 
   // --- Object placement (robot base frame: +x forward, +z up) ---
