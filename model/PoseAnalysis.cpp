@@ -272,6 +272,13 @@ Eigen::Matrix4d polishOnScore(const DistanceField& field, const ScoreTerms& term
   return t;
 }
 
+Vector6d informationRow(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& c,
+                        double scale) {
+  Vector6d a;
+  a << scale * (p - c).cross(n), n;
+  return a;
+}
+
 Matrix6d informationMatrix(const DistanceField& field, const ScoreTerms& terms, const Eigen::Matrix4d& t,
                            const ScoreSettings& s, Eigen::Vector3d* centroid, double* radius) {
   std::vector<Eigen::Vector3d> moved, normals;
@@ -289,8 +296,7 @@ Matrix6d informationMatrix(const DistanceField& field, const ScoreTerms& terms, 
   const double l = moved.empty() ? 1.0 : std::max(1e-3, std::sqrt(r2 / static_cast<double>(moved.size())));
   Matrix6d h = Matrix6d::Zero();
   for (std::size_t i = 0; i < moved.size(); ++i) {
-    Vector6d a;
-    a << l * (moved[i] - c).cross(normals[i]), normals[i];
+    const Vector6d a = informationRow(moved[i], normals[i], c, l);
     h += a * a.transpose();
   }
   if (centroid) *centroid = c;

@@ -90,6 +90,12 @@ Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& term
 Eigen::Matrix4d polishOnScore(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
                               const ScoreSettings& s);
 
+// One touch's row of the information matrix: [scale (p - c) x n; n] for a point p with unit
+// normal n about the centre c (model frame). informationMatrix sums its outer products with
+// scale = the contacts' RMS radius.
+Eigen::Matrix<double, 6, 1> informationRow(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                                           const Eigen::Vector3d& c, double scale);
+
 // The 6x6 information matrix of the point-to-plane cost at `t` over the inlier contacts, in the
 // model frame about the moved contacts' centroid (rotation rows scaled by their RMS radius, so
 // both blocks are in metres). `centroid` and `radius` receive those.

@@ -9,3 +9,5 @@ actuate_add_gtest(test_global SOURCES test_global.cpp LIBS actuate_io actuate_si
 actuate_add_gtest(test_fpcs SOURCES test_fpcs.cpp LIBS actuate_io LABELS slow)
 # The global search on simulated drill, flashlight and stapler sessions (3 seeds each, ~1 min).
 actuate_add_gtest(test_global_sessions SOURCES test_global_sessions.cpp LIBS actuate_io actuate_sim LABELS slow)
+# Where to touch next (model/NextTouches): constructed tools with known answers.
+actuate_add_gtest(test_next_touches SOURCES test_next_touches.cpp LIBS actuate_model)
