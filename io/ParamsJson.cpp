@@ -44,7 +44,8 @@ void channelFromJson(const Json& obj, const std::string& path, const std::string
 // The detection object itself (path: its key prefix, "" or "detection.").
 void detectionFromJson(const Json& j, const std::string& path, const std::string& source,
                        DetectionParams& p) {
-  checkKeys(j, {"spectrogram", "audio", "tactile", "dense_tactile_cloud", "audio_rule", "transient"},
+  checkKeys(j, {"spectrogram", "audio", "tactile", "dense_tactile_cloud", "audio_rule", "transient",
+             "actuation_point_without_touch"},
             path, source);
   if (j.contains("spectrogram")) {
     const Json& s = j["spectrogram"];
@@ -70,6 +71,7 @@ void detectionFromJson(const Json& j, const std::string& path, const std::string
   if (j.contains("audio")) channelFromJson(j["audio"], path + "audio.", source, p.audio);
   if (j.contains("tactile")) channelFromJson(j["tactile"], path + "tactile.", source, p.tactile);
   take(j, "dense_tactile_cloud", path, source, p.densePerCell);
+  take(j, "actuation_point_without_touch", path, source, p.actuationPointWithoutTouch);
   // The audio rule (docs/detection.md, "Short sounds"): "paper" (the default) or "transient".
   std::string rule = toString(p.audioRule);
   take(j, "audio_rule", path, source, rule);
@@ -253,6 +255,7 @@ Json detectionParamsToJsonValue(const DetectionParams& p) {
   j["audio"] = channelToJson(p.audio);
   j["tactile"] = channelToJson(p.tactile);
   j["dense_tactile_cloud"] = p.densePerCell;
+  j["actuation_point_without_touch"] = p.actuationPointWithoutTouch;
   j["audio_rule"] = toString(p.audioRule);
   // The detector counts an m below n as n (the panel's spin boxes can hold that): written so,
   // every file written reads back.

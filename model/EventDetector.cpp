@@ -482,8 +482,12 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
       }
     }
 
-    // A+ / A-: the actuation array's contact centroid at actuate_start, else its centre.
-    if (actuationArray >= 0) {
+    // A+ / A-: the actuation array's contact centroid at actuate_start. A trial in which that
+    // array touched nothing gives no point (it says nothing about a place on the tool), unless
+    // actuationPointWithoutTouch asks for the old point at the array's centre.
+    if (actuationArray >= 0 &&
+        (td.touches[static_cast<std::size_t>(actuationArray)].touched ||
+         params.actuationPointWithoutTouch)) {
       const auto a = static_cast<std::size_t>(actuationArray);
       const TactileArrayLayout& layout = session_.arrays[a];
       const auto& tab = c.tactile[ti][a];

@@ -79,6 +79,9 @@ struct DetectionParams {
   AudioRule audioRule = AudioRule::Paper;  // selectable per tool; the paper's rule by default
   TransientRuleParams transient;           // used only by AudioRule::Transient
   FreeSpaceParams freeSpace;               // EventClouds::freeSpace
+  // A trial whose actuation array touched nothing gives no A+/A- point; true: a point at the
+  // array's centre, as before issue 15.
+  bool actuationPointWithoutTouch = false;
 };
 
 // k actually used for a detector with `channels` channels.

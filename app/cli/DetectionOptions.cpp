@@ -27,6 +27,8 @@ void DetectionOptions::add(CLI::App& cmd) {
   cmd.add_option("--hop", hop_, "Spectrogram hop, s (0.0133)");
   cmd.add_option("--window", window_, "Spectrogram window: hann, hamming, rectangular");
   cmd.add_flag("--dense-tactile", dense_, "T gets one point per deviating cell");
+  cmd.add_flag("--actuation-point-without-touch", actuationPointWithoutTouch_,
+               "A+/A-: a point at the actuation array's centre in trials where it touched nothing");
 }
 
 DetectionParams DetectionOptions::resolve(const DetectionParams& base) const {
@@ -52,6 +54,7 @@ DetectionParams DetectionOptions::resolve(const DetectionParams& base) const {
   if (hop_) set("spectrogram", "hop_s", *hop_);
   if (window_) set("spectrogram", "window", *window_);
   if (dense_) j["dense_tactile_cloud"] = true;
+  if (actuationPointWithoutTouch_) j["actuation_point_without_touch"] = true;
   detectionParamsFromJson(j.dump(), "command line", p);
   return p;
 }

@@ -24,6 +24,7 @@ class DetectionOptions {
   std::optional<std::string> window_, audioRule_;
   std::optional<int> transientN_, transientM_;
   bool audioOneSided_ = false, tactileOneSided_ = false, dense_ = false;
+  bool actuationPointWithoutTouch_ = false;
 };
 
 }  // namespace actuate

@@ -38,6 +38,7 @@ bool sameDetection(const DetectionParams& a, const DetectionParams& b) {
     return x.sigma == y.sigma && x.k == y.k && x.n == y.n && x.sameBackground(y);
   };
   return same(a.audio, b.audio) && same(a.tactile, b.tactile) && a.densePerCell == b.densePerCell &&
+         a.actuationPointWithoutTouch == b.actuationPointWithoutTouch &&
          a.audioRule == b.audioRule && a.transient == b.transient && a.freeSpace == b.freeSpace &&
          a.spectrogram.bins == b.spectrogram.bins &&
          a.spectrogram.frameSeconds == b.spectrogram.frameSeconds &&

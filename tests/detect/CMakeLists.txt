@@ -9,3 +9,5 @@ target_compile_definitions(test_recorded_sounds PRIVATE
 actuate_add_gtest(test_audio_rule SOURCES test_audio_rule.cpp LIBS actuate_sim actuate_io)
 # Contact normals and free space of the event clouds, on built and simulated sessions.
 actuate_add_gtest(test_contact_geometry SOURCES test_contact_geometry.cpp LIBS actuate_sim)
+# A+/A- only where the actuation array touched, the old point as an option (issue 15).
+actuate_add_gtest(test_actuation_point SOURCES test_actuation_point.cpp LIBS actuate_sim actuate_io)

@@ -145,8 +145,14 @@ TEST(AudioDetector, SilenceAndConstantChannelsGiveNoEventAndNoNaN) {
   for (auto c : counts) EXPECT_EQ(c, 0);
   for (auto c : detector.tactileCounts(0, 0, exactParams())) EXPECT_EQ(c, 0);
   for (const auto& t : r.trials[0].touches) EXPECT_FALSE(t.touched);
-  ASSERT_EQ(r.clouds.negative.size(), 1u);
-  EXPECT_TRUE(r.clouds.negative[0].position.allFinite());
+  // f3 touched nothing: no A point (issue 15); the old point at its centre, when asked, is finite.
+  EXPECT_TRUE(r.clouds.negative.empty());
+  EXPECT_TRUE(r.clouds.positive.empty());
+  DetectionParams withCentre = exactParams();
+  withCentre.actuationPointWithoutTouch = true;
+  const DetectionResult old = detector.detect(withCentre);
+  ASSERT_EQ(old.clouds.negative.size(), 1u);
+  EXPECT_TRUE(old.clouds.negative[0].position.allFinite());
 }
 
 TEST(AudioDetector, BackgroundWindowCutShort) {
@@ -241,11 +247,18 @@ TEST(TactileDetector, CentroidIsWeightedAndMappedByThePose) {
   EXPECT_EQ(detector.detect(dense).clouds.tactile.size(), cells.size());
 }
 
-TEST(TactileDetector, UntouchedActuationArrayUsesItsCentre) {
+TEST(TactileDetector, UntouchedActuationArrayGivesNoPointOrItsCentreWhenAsked) {
   Session s = oneTrial();
   addBurst(s, 230, 6);
   EventDetector detector(s);
-  const DetectionResult r = detector.detect(exactParams());
+  // By default (issue 15) a trial whose actuation array touched nothing gives no A point.
+  const DetectionResult none = detector.detect(exactParams());
+  EXPECT_TRUE(none.trials[0].actuated);
+  EXPECT_TRUE(none.clouds.positive.empty());
+  EXPECT_TRUE(none.clouds.negative.empty());
+  DetectionParams params = exactParams();
+  params.actuationPointWithoutTouch = true;
+  const DetectionResult r = detector.detect(params);
   ASSERT_EQ(r.clouds.positive.size(), 1u);
   EXPECT_TRUE(r.clouds.negative.empty());
   const Pose pose = s.poses.at("f3").at(2.0);

@@ -46,8 +46,15 @@ TEST_P(SimulatedDetection, PrecisionAndRecallAtLeast95Percent) {
   EXPECT_GE(ev.actuation.trueNegative, 5);
   // The detected onset is within a few frames of the tool's sound.
   EXPECT_LT(ev.meanActuationDelay, 0.1);
-  // Clouds: one A point per trial, and a T point per detected localization touch.
-  EXPECT_EQ(result.clouds.positive.size() + result.clouds.negative.size(), 120u);
+  // Clouds: one A point per trial in which the actuation array registered a touch (none where it
+  // touched nothing, issue 15).
+  const int actuationArray = session.arrayIndex(session.actuationArray);
+  ASSERT_GE(actuationArray, 0);
+  std::size_t touchedTrials = 0;
+  for (const TrialDetection& td : result.trials)
+    if (td.touches[static_cast<std::size_t>(actuationArray)].touched) ++touchedTrials;
+  EXPECT_GE(touchedTrials, 114u);  // the touch recall above, 95 % of 120
+  EXPECT_EQ(result.clouds.positive.size() + result.clouds.negative.size(), touchedTrials);
 }
 
 INSTANTIATE_TEST_SUITE_P(Tools, SimulatedDetection,
