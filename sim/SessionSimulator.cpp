@@ -379,6 +379,15 @@ void validate(const ToolModel& tool, const SimulatorParams& p) {
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw Error("simulator: " + what);
   };
+  for (std::size_t j = 0; j < p.probes.size(); ++j) {
+    const ProbeTouch& probe = p.probes[j];
+    const std::string which = "probe " + std::to_string(j) + ": ";
+    require(std::find(kArrayNames.begin(), kArrayNames.end(), probe.array) != kArrayNames.end(),
+            which + "unknown array '" + probe.array + "' (known: f1, f2, f3, palm)");
+    require(probe.point.allFinite(), which + "point is not three finite numbers");
+    require(probe.approach.allFinite() && probe.approach.norm() > 1e-9,
+            which + "approach is not a finite non-zero vector");
+  }
   require(tool.behavior == "squeeze" || tool.behavior == "press",
           "tool '" + tool.name + "' has behavior '" + tool.behavior + "' (squeeze or press)");
   require(!tool.mesh.empty(), "tool '" + tool.name + "' has an empty mesh");
@@ -467,8 +476,13 @@ class Simulation {
     const std::uint64_t placementSeed = master.next(), candidateSeed = master.next(),
                         trialSeed = master.next(), poseSeed = master.next(),
                         tactileSeed = master.next(), audioSeed = master.next();
+    // Streams added later draw after these, so that the ones above stay what they were; probes
+    // draw only from their own, so that a session extended by probes keeps its earlier part.
+    const std::uint64_t spuriousSeed = master.next(), probeSeed = master.next(),
+                        probeAudioSeed = master.next();
     place(placementSeed);
     planTrials(candidateSeed, trialSeed);
+    planProbes(probeSeed);
     report(0.1);
 
     Session session;
@@ -477,6 +491,7 @@ class Simulation {
     std::ostringstream notes;
     notes << "simulated by Actuate's SessionSimulator: " << params_.trials << " trials, seed "
           << params_.seed;
+    if (!params_.probes.empty()) notes << ", " << params_.probes.size() << " probe trials";
     session.notes = notes.str();
     session.files.model = tool_.name + ".ply";
     session.arrays = layouts_;
@@ -494,11 +509,11 @@ class Simulation {
     session.audio.channel = 0;
     session.audio.channelCount = 1;
     session.audio.encoding = "pcm16";
-    session.audio.samples = audio(audioSeed);  // sets the duration: everything else fits in it
+    session.audio.samples = audio(audioSeed, probeAudioSeed);  // sets the duration: everything else fits in it
     const double duration = session.audio.duration();
     session.poses = poses(poseSeed, duration);
     report(0.9);
-    session.tactile = tactile(tactileSeed, duration);
+    session.tactile = tactile(tactileSeed, spuriousSeed, duration);
     report(1.0);
     return session;
   }
@@ -584,6 +599,111 @@ class Simulation {
       }
       Eigen::Vector3d centre = Eigen::Vector3d::Zero();
       for (const auto& ap : trial.grasp.arrays) centre += ap.contactPose.translation();
+      trial.pivot = robotFromModel_ * (centre / kArrayCount);
+      for (int a = 0; a < kArrayCount; ++a)
+        trial.fingerBias[static_cast<std::size_t>(a)] =
+            a == kPalm ? Eigen::Vector3d::Zero() : gaussianVector(rng, params_.fkFingerSigma);
+      trials_.push_back(trial);
+    }
+    recordingEnd_ = trials_.back().retractEnd + params_.endQuiet;
+  }
+
+  // The probe trials (SimulatorParams::probes), after the random ones: the named array comes
+  // along the probe's line from a standoff and touches the first surface the true object
+  // presents on it within kProbeReach past the probe's point; else it goes kProbeOvershoot past
+  // the point and back, touching nothing. The other arrays trail behind it, out of the way.
+  void planProbes(std::uint64_t seed) {
+    if (params_.probes.empty()) return;
+    constexpr double kProbeReach = 0.05, kProbeOvershoot = 0.03, kTrailBehind = 0.06;
+    Random rng(seed);
+    const double rho = params_.fkBiasCorrelation, innovation = std::sqrt(1.0 - rho * rho);
+    const double positionSigma = params_.fkPositionSigma;
+    const double rotationSigma = radians(params_.fkRotationSigmaDeg);
+    const Eigen::Isometry3d modelFromRobot = robotFromModel_.inverse();
+    const Eigen::Vector3d upInModel = modelFromRobot.linear() * Eigen::Vector3d::UnitZ();
+    // The last random trial now moves on to the first probe.
+    TrialPlan& lastRandom = trials_.back();
+    lastRandom.transitEnd = lastRandom.retractEnd + rng.uniform(params_.transitMin, params_.transitMax);
+    double t = lastRandom.transitEnd + rng.uniform(params_.restMin, params_.restMax);
+    const int actuating = tool_.behavior == "press" ? kPalm : kF3;
+    for (std::size_t j = 0; j < params_.probes.size(); ++j) {
+      const ProbeTouch& probe = params_.probes[j];
+      const int array = static_cast<int>(
+          std::find(kArrayNames.begin(), kArrayNames.end(), probe.array) - kArrayNames.begin());
+      TrialPlan trial;
+      Trial& s = trial.stages;
+      s.index = params_.trials + static_cast<int>(j);
+      s.localizeStart = t;
+      const double localize = rng.uniform(params_.localizeMin, params_.localizeMax);
+      trial.touchTime =
+          t + localize * rng.uniform(params_.touchFractionMin, params_.touchFractionMax);
+      s.localizeEnd = t + localize;
+      s.actuateStart =
+          s.localizeEnd +
+          (rng.chance(params_.stageGapChance) ? rng.uniform(0.0, params_.stageGapMax) : 0.0);
+      s.actuateEnd = s.actuateStart + rng.uniform(params_.actuateMin, params_.actuateMax);
+      const double standoff = rng.uniform(params_.approachMin, params_.approachMax);
+      trial.tremorHz = rng.uniform(6.0, 10.0);
+
+      // The line in the model frame, from the standoff.
+      const Eigen::Vector3d direction = (modelFromRobot.linear() * probe.approach).normalized();
+      const Eigen::Vector3d target = modelFromRobot * probe.point;
+      const Eigen::Vector3d start = target - standoff * direction;
+      const auto hits = intersectRay(tool_.mesh, start, direction);
+      ArrayPlan& ap = trial.grasp.arrays[static_cast<std::size_t>(array)];
+      ap.contactPose.linear() = padFrame(direction, upInModel);
+      ap.contactOffset = Eigen::Vector2d::Zero();
+      if (!hits.empty() && hits.front().distance <= standoff + kProbeReach) {
+        ap.touching = true;
+        ap.contactPoint = hits.front().point;
+        trial.approach = hits.front().distance;
+      } else {
+        ap.contactPoint = target + kProbeOvershoot * direction;
+        trial.approach = standoff + kProbeOvershoot;
+      }
+      ap.contactPose.translation() = ap.contactPoint;
+      // The others: behind the probing array along the line, and to its sides.
+      const std::array<Eigen::Vector3d, 3> trail{Eigen::Vector3d(0.04, 0.0, -kTrailBehind),
+                                                 Eigen::Vector3d(-0.04, 0.0, -kTrailBehind),
+                                                 Eigen::Vector3d(0.0, 0.04, -kTrailBehind)};
+      std::size_t next = 0;
+      for (int a = 0; a < kArrayCount; ++a) {
+        if (a == array) continue;
+        ArrayPlan& other = trial.grasp.arrays[static_cast<std::size_t>(a)];
+        other.contactPose = ap.contactPose * Eigen::Translation3d(trail[next++]);
+        other.contactPoint = other.contactPose.translation();
+      }
+
+      double longestRelease = 0;
+      for (int a = 0; a < kArrayCount; ++a) {
+        ArrayPlan& p = trial.grasp.arrays[static_cast<std::size_t>(a)];
+        p.amplitude = rng.uniform(params_.contactAmplitudeMin, params_.contactAmplitudeMax);
+        p.gain = rng.uniform(params_.actuationGainMin, params_.actuationGainMax);
+        p.rise = rng.uniform(params_.contactRiseMin, params_.contactRiseMax);
+        p.release = rng.uniform(params_.releaseMin, params_.releaseMax);
+        p.radius = a == kPalm ? params_.palmContactRadius : params_.fingerContactRadius;
+        if (p.touching) longestRelease = std::max(longestRelease, p.release);
+      }
+      // The tool's own rule, for the actuation array's true contact: only when it touches.
+      const bool rule = decideActuation(tool_, params_, trial.grasp, rng);
+      trial.actuated = trial.grasp.arrays[static_cast<std::size_t>(actuating)].touching && rule;
+      trial.actuationTime =
+          s.actuateStart + rng.uniform(params_.toolOnsetMin, params_.toolOnsetMax);
+
+      trial.retractStart = s.actuateEnd + longestRelease;
+      trial.retractEnd = s.actuateEnd + rng.uniform(params_.retractMin, params_.retractMax);
+      const bool last = j + 1 == params_.probes.size();
+      const double transit = rng.uniform(params_.transitMin, params_.transitMax);
+      trial.transitEnd = last ? trial.retractEnd : trial.retractEnd + transit;
+      t = trial.transitEnd + rng.uniform(params_.restMin, params_.restMax);
+
+      const TrialPlan& previous = trials_.back();
+      trial.biasTranslation =
+          rho * previous.biasTranslation + innovation * gaussianVector(rng, positionSigma);
+      trial.biasRotation =
+          rho * previous.biasRotation + innovation * gaussianVector(rng, rotationSigma);
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (const auto& p : trial.grasp.arrays) centre += p.contactPose.translation();
       trial.pivot = robotFromModel_ * (centre / kArrayCount);
       for (int a = 0; a < kArrayCount; ++a)
         trial.fingerBias[static_cast<std::size_t>(a)] =
@@ -723,7 +843,7 @@ class Simulation {
     return tracks;
   }
 
-  TactileData tactile(std::uint64_t seed, double duration) const {
+  TactileData tactile(std::uint64_t seed, std::uint64_t spuriousSeed, double duration) const {
     Random rng(seed);
     const int cellsPerArray = layouts_.front().cellCount();
     const int total = kArrayCount * cellsPerArray;
@@ -779,14 +899,21 @@ class Simulation {
         }
       }
     }
-    addSpurious(data, rng, duration, cellsPerArray);
+    // The flicker draws from its own streams, one per array, so that a longer recording (probe
+    // trials appended) keeps the earlier samples' noise and flicker.
+    addSpurious(data, spuriousSeed, duration, cellsPerArray);
     return data;
   }
 
   // A few cells that flicker for a sample or three: cable noise, a brushed wire.
-  void addSpurious(TactileData& data, Random& rng, double duration, int cellsPerArray) const {
+  void addSpurious(TactileData& data, std::uint64_t seed, double duration,
+                   int cellsPerArray) const {
     if (params_.spuriousRate <= 0 || data.times.empty()) return;
+    Random seeds(seed);
+    std::array<std::uint64_t, kArrayCount> arraySeeds{};
+    for (auto& arraySeed : arraySeeds) arraySeed = seeds.next();
     for (int a = 0; a < kArrayCount; ++a) {
+      Random rng(arraySeeds[static_cast<std::size_t>(a)]);
       const TactileArrayLayout& layout = layouts_[static_cast<std::size_t>(a)];
       double t = -std::log(1.0 - rng.uniform()) / params_.spuriousRate;
       while (t < duration) {
@@ -819,29 +946,39 @@ class Simulation {
     }
   }
 
-  std::vector<float> audio(std::uint64_t seed) const {
+  std::vector<float> audio(std::uint64_t seed, std::uint64_t probeSeed) const {
     Random rng(seed);
+    // Everything after the last random trial's retraction (its transit to the first probe, the
+    // probes' own sounds) draws from the probes' stream: the earlier draws stay as they were.
+    Random probeRng(probeSeed);
+    // The arm's moves from the last random trial on: a stream of their own, so that a probe
+    // trial's draws do not depend on whether another probe follows it.
+    Random probeMoves(probeRng.next());
+    const std::size_t randomTrials = static_cast<std::size_t>(params_.trials);
     AudioSynthParams audioParams = params_.audio;
     audioParams.sampleRate = params_.audioRate;
     AudioScene scene;
     scene.duration = recordingEnd_;
     scene.toolSound = toolSoundOf(tool_);
     scene.backgroundSeed = rng.next();
-    for (const auto& trial : trials_) {
+    for (std::size_t i = 0; i < trials_.size(); ++i) {
+      const TrialPlan& trial = trials_[i];
+      Random& r = i < randomTrials ? rng : probeRng;
       MotorRun run;
       run.start = trial.stages.localizeStart;
       run.end = trial.retractEnd;
-      run.whineHz = rng.uniform(params_.motorWhineMinHz, params_.motorWhineMaxHz);
-      run.noiseHz = rng.uniform(2000.0, 3500.0);
-      run.seed = rng.next();
+      run.whineHz = r.uniform(params_.motorWhineMinHz, params_.motorWhineMaxHz);
+      run.noiseHz = r.uniform(2000.0, 3500.0);
+      run.seed = r.next();
       scene.motorRuns.push_back(run);
       if (trial.transitEnd > trial.retractEnd)
-        scene.armMoves.push_back({trial.retractEnd, trial.transitEnd, rng.next()});
+        scene.armMoves.push_back(
+            {trial.retractEnd, trial.transitEnd, (i + 1 < randomTrials ? rng : probeMoves).next()});
       if (trial.actuated) {
         ToolSoundEvent event;
         event.start = trial.actuationTime;
-        event.gainDb = rng.uniform(-params_.loudnessRangeDb, params_.loudnessRangeDb);
-        event.seed = rng.next();
+        event.gainDb = r.uniform(-params_.loudnessRangeDb, params_.loudnessRangeDb);
+        event.seed = r.next();
         scene.toolEvents.push_back(event);
       }
     }
