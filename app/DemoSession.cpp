@@ -10,8 +10,10 @@ namespace actuate {
 namespace fs = std::filesystem;
 
 void writeSimulatedSession(const ToolModel& tool, const SimulatorParams& params,
-                           const fs::path& folder, const std::function<void(double)>& progress) {
-  const Session session = simulateSession(tool, params, progress);
+                           const fs::path& folder, const std::function<void(double)>& progress,
+                           const std::optional<SimulatorRecord>& record) {
+  Session session = simulateSession(tool, params, progress);
+  if (record && session.groundTruth) session.groundTruth->simulator = record;
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) throw FileError(folder.string(), 0, "", "cannot create the folder: " + ec.message());

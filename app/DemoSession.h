@@ -1,6 +1,7 @@
 #pragma once
 #include <filesystem>
 #include <functional>
+#include <optional>
 
 #include "sim/SessionSimulator.h"
 #include "sim/ToolModel.h"
@@ -8,10 +9,12 @@
 namespace actuate {
 
 // Simulates a session of `tool` and writes it, with the tool's mesh as the session's model,
-// into `folder` (created if needed).
+// into `folder` (created if needed). `record` (optional): how it was made, written into
+// ground_truth.json's "simulator" section.
 void writeSimulatedSession(const ToolModel& tool, const SimulatorParams& params,
                            const std::filesystem::path& folder,
-                           const std::function<void(double)>& progress = {});
+                           const std::function<void(double)>& progress = {},
+                           const std::optional<SimulatorRecord>& record = std::nullopt);
 
 // The built-in demo: a 120-trial drill session, seed 1. Simulated into `folder` unless a valid
 // one is already there; returns the folder.

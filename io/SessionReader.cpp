@@ -574,6 +574,47 @@ GroundTruth readGroundTruth(const fs::path& file) {
       trial.touchTime = json.number(*time, key + ".touch_time");
     truth.trials.push_back(std::move(trial));
   }
+  // How simulate made it (optional: older files and other simulators have none).
+  if (const Json* sim = optionalKey(doc, "simulator")) {
+    json.expectObject(*sim, "simulator");
+    SimulatorRecord r;
+    const Json& seed = json.require(*sim, "simulator", "seed");
+    if (!seed.is_number_unsigned()) json.fail("simulator.seed", "expected a non-negative integer");
+    r.seed = seed.get<std::uint64_t>();
+    const long long trials = json.integer(json.require(*sim, "simulator", "trials"), "simulator.trials");
+    if (trials < 1 || trials > std::numeric_limits<int>::max())
+      json.fail("simulator.trials", "must be a positive number of trials");
+    r.trials = static_cast<int>(trials);
+    r.object = json.string(json.require(*sim, "simulator", "object"), "simulator.object");
+    if (const Json* m = optionalKey(*sim, "model"); m && !m->is_null())
+      r.model = json.string(*m, "simulator.model");
+    if (const Json* f = optionalKey(*sim, "functional_point"); f && !f->is_null())
+      r.functionalPoint = json.vector3(*f, "simulator.functional_point");
+    if (const Json* b = optionalKey(*sim, "behavior"); b && !b->is_null())
+      r.behavior = json.string(*b, "simulator.behavior");
+    auto number = [&](const char* key, double& out) {
+      if (const Json* v = optionalKey(*sim, key)) out = json.number(*v, std::string("simulator.") + key);
+    };
+    number("functional_radius", r.functionalRadius);
+    number("explore_radius", r.exploreRadius);
+    number("fk_sigma", r.fkSigma);
+    number("fk_rotation_sigma_deg", r.fkRotationSigmaDeg);
+    number("tactile_noise", r.tactileNoise);
+    if (const Json* probes = optionalKey(*sim, "probes")) {
+      json.expectArray(*probes, "simulator.probes");
+      for (std::size_t i = 0; i < probes->size(); ++i) {
+        const std::string key = "simulator.probes[" + std::to_string(i) + "]";
+        const Json& p = (*probes)[i];
+        json.expectObject(p, key);
+        SimulatorRecord::Probe probe;
+        probe.point = json.vector3(json.require(p, key, "point"), key + ".point");
+        probe.approach = json.vector3(json.require(p, key, "approach"), key + ".approach");
+        probe.array = json.string(json.require(p, key, "array"), key + ".array");
+        r.probes.push_back(probe);
+      }
+    }
+    truth.simulator = r;
+  }
   return truth;
 }
 

@@ -301,6 +301,29 @@ Json groundTruthJson(const GroundTruth& truth) {
     trials.push_back(std::move(trial));
   }
   doc["trials"] = std::move(trials);
+  if (truth.simulator) {
+    const SimulatorRecord& r = *truth.simulator;
+    Json sim = Json::object();
+    sim["seed"] = r.seed;
+    sim["trials"] = r.trials;
+    sim["object"] = r.object;
+    sim["model"] = r.model.empty() ? Json(nullptr) : Json(r.model);
+    sim["functional_point"] =
+        r.functionalPoint ? vector3Json(*r.functionalPoint, "simulator.functional_point") : Json(nullptr);
+    sim["functional_radius"] = finiteNumber(r.functionalRadius, "simulator.functional_radius");
+    sim["explore_radius"] = finiteNumber(r.exploreRadius, "simulator.explore_radius");
+    sim["behavior"] = r.behavior.empty() ? Json(nullptr) : Json(r.behavior);
+    sim["fk_sigma"] = finiteNumber(r.fkSigma, "simulator.fk_sigma");
+    sim["fk_rotation_sigma_deg"] = finiteNumber(r.fkRotationSigmaDeg, "simulator.fk_rotation_sigma_deg");
+    sim["tactile_noise"] = finiteNumber(r.tactileNoise, "simulator.tactile_noise");
+    Json probes = Json::array();
+    for (const SimulatorRecord::Probe& p : r.probes)
+      probes.push_back({{"point", vector3Json(p.point, "simulator.probes.point")},
+                        {"approach", vector3Json(p.approach, "simulator.probes.approach")},
+                        {"array", p.array}});
+    sim["probes"] = std::move(probes);
+    doc["simulator"] = std::move(sim);
+  }
   return doc;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // In-memory form of a recorded session (../shared/session-format.md, version 1).
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -63,11 +64,30 @@ struct GroundTruthTrial {
   std::optional<double> touchTime;
 };
 
+// How `actuate-cli simulate` made the session (optional in the file: "simulator"), so that
+// `simulate --extend` can make it again with more probe trials.
+struct SimulatorRecord {
+  std::uint64_t seed = 1;
+  int trials = 0;  // the random ones
+  std::string object;  // --object (a built-in tool, or the name given to --model's)
+  std::string model;   // --model's mesh file, absolute; empty for a built-in tool
+  std::optional<Eigen::Vector3d> functionalPoint;  // --functional-point as given (model frame)
+  double functionalRadius = 0, exploreRadius = 0;  // --functional-radius, --explore-radius
+  std::string behavior;                             // --behavior; empty: the default
+  double fkSigma = 0, fkRotationSigmaDeg = 0, tactileNoise = 0;
+  struct Probe {
+    Eigen::Vector3d point = Eigen::Vector3d::Zero(), approach = -Eigen::Vector3d::UnitZ();
+    std::string array;
+  };
+  std::vector<Probe> probes;  // the probe trials, in order (robot frame)
+};
+
 struct GroundTruth {
   Eigen::Matrix4d modelFromRobot = Eigen::Matrix4d::Identity();
   Eigen::Vector3d functionalPoint = Eigen::Vector3d::Zero();
   double functionalRadius = 0.0;
   std::vector<GroundTruthTrial> trials;
+  std::optional<SimulatorRecord> simulator;
 };
 
 // File names inside the session folder (relative paths, as the manifest gives them).

@@ -1,56 +1,23 @@
 // actuate-cli simulate --object drill|flashlight|stapler [--model FILE --functional-point x,y,z]
-//                      --trials N --seed S --out DIR
+//                      --trials N --seed S [--touches FILE]... --out DIR
+// actuate-cli simulate --extend SESSION_DIR --touches FILE [--touches FILE]... --out DIR
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "app/cli/CliCommands.h"
 #include "app/DemoSession.h"
 #include "app/cli/ProgressReporter.h"
+#include "app/cli/SimulationSetup.h"
 #include "io/ModelIO.h"
+#include "io/SessionReader.h"
+#include "io/TouchesFile.h"
 #include "model/Error.h"
 
 namespace actuate {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-// A tool from a mesh file: the functional point must lie on (within 5 mm of) its surface and is
-// snapped onto it, so that the ground truth's "functional point on the surface" holds.
-ToolModel toolFromMesh(const std::string& file, const std::string& object,
-                       const std::vector<double>& point, double radius,
-                       const std::string& behavior, double exploreRadius) {
-  if (point.size() != 3)
-    throw Error("--functional-point needs three numbers x,y,z (model frame, metres)");
-  ToolModel tool;
-  tool.mesh = readMesh(file);
-  tool.name = object.empty() ? fs::path(file).stem().string() : object;
-  tool.behavior = behavior.empty() ? (tool.name == "stapler" ? "press" : "squeeze") : behavior;
-  const Eigen::Vector3d p(point[0], point[1], point[2]);
-  double best = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d snapped = p;
-  for (const auto& t : tool.mesh.triangles) {
-    const Eigen::Vector3d q = closestPointOnTriangle(
-        p, tool.mesh.vertices[static_cast<std::size_t>(t[0])],
-        tool.mesh.vertices[static_cast<std::size_t>(t[1])],
-        tool.mesh.vertices[static_cast<std::size_t>(t[2])]);
-    if ((q - p).norm() < best) {
-      best = (q - p).norm();
-      snapped = q;
-    }
-  }
-  if (best > 0.005)
-    throw Error("--functional-point is " + std::to_string(best * 1000) +
-                " mm from the surface of " + file + " (at most 5 mm)");
-  tool.functionalPoint = snapped;
-  tool.functionalRadius = radius;
-  tool.exploreCentre = snapped;
-  tool.exploreRadius = exploreRadius;
-  return tool;
-}
-
-}  // namespace
 
 void addSimulateCommand(CLI::App& app) {
   struct Options {
@@ -59,6 +26,8 @@ void addSimulateCommand(CLI::App& app) {
     double functionalRadius = 0.015;
     double exploreRadius = 0.05;
     SimulatorParams sim;
+    std::vector<std::string> touches;
+    std::string extend;
     bool force = false, quiet = false;
   };
   auto opt = std::make_shared<Options>();
@@ -87,27 +56,79 @@ void addSimulateCommand(CLI::App& app) {
                   "Forward-kinematics rotation error per axis, degrees")->capture_default_str();
   cmd->add_option("--tactile-noise", opt->sim.tactileNoise, "Tactile noise sigma, raw units")
       ->capture_default_str();
+  cmd->add_option("--touches", opt->touches,
+                  "Append a probe trial per touch of this file (actuate-touches, transform.json or "
+                  "report.json); repeatable, in order")
+      ->check(CLI::ExistingFile)
+      ->take_all();
+  cmd->add_option("--extend", opt->extend,
+                  "Simulate this session again (its ground_truth.json's simulator section) with "
+                  "the --touches appended")
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--out", opt->out, "Session folder to write")->required();
   cmd->add_flag("--force", opt->force, "Overwrite a session already in --out");
   cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
-  cmd->callback([opt] {
-    ToolModel tool;
-    if (!opt->model.empty()) {
-      if (opt->functionalPoint.empty())
-        throw Error("--model needs --functional-point x,y,z: where the tool's switch or trigger is");
-      tool = toolFromMesh(opt->model, opt->object, opt->functionalPoint, opt->functionalRadius,
-                          opt->behavior, opt->exploreRadius);
-    } else {
-      if (opt->object.empty()) throw Error("give --object drill|flashlight|stapler, or --model FILE");
-      tool = builtinToolModel(opt->object);
+  cmd->callback([opt, cmd] {
+    std::optional<SimulationSetup> extended;
+    if (!opt->extend.empty()) {
+      for (const char* own : {"--object", "--model", "--functional-point", "--functional-radius",
+                              "--explore-radius", "--behavior", "--trials", "--seed", "--fk-sigma",
+                              "--fk-rotation-sigma", "--tactile-noise"})
+        if (cmd->count(own) > 0)
+          throw Error(std::string(own) + " cannot be given with --extend: the session's " +
+                      "ground_truth.json decides it");
+      const fs::path truthFile = fs::path(opt->extend) / "ground_truth.json";
+      if (!fs::exists(truthFile))
+        throw Error(truthFile.string() + " does not exist: --extend needs a simulated session");
+      const GroundTruth truth = readGroundTruth(truthFile);
+      if (!truth.simulator)
+        throw FileError(truthFile.string(), 0, "simulator",
+                        "missing: the session was not written by this version's simulate, so it "
+                        "cannot be extended");
+      std::error_code ec;
+      if (fs::equivalent(opt->extend, opt->out, ec))
+        throw Error("--out must be another folder than --extend's " + opt->extend);
+      extended = simulationFromRecord(*truth.simulator, truthFile.string());
     }
+    SimulationSetup setup;
+    if (extended) {
+      setup = *extended;
+    } else {
+      if (!opt->model.empty()) {
+        if (opt->functionalPoint.empty())
+          throw Error("--model needs --functional-point x,y,z: where the tool's switch or trigger is");
+        setup.tool = toolFromMesh(opt->model, opt->object, opt->functionalPoint,
+                                  opt->functionalRadius, opt->behavior, opt->exploreRadius);
+      } else {
+        if (opt->object.empty()) throw Error("give --object drill|flashlight|stapler, or --model FILE");
+        setup.tool = builtinToolModel(opt->object);
+      }
+      setup.params = opt->sim;
+    }
+    // The probes, file by file in the order given; the hand's arrays are f1, f2, f3 and palm.
+    for (const std::string& file : opt->touches)
+      for (const NextTouch& t : readTouchesFile(file, {"f1", "f2", "f3", "palm"}))
+        setup.params.probes.push_back({t.robotPoint, t.robotApproach, t.array});
+    if (extended) {
+      setup.record.probes.clear();
+      for (const ProbeTouch& p : setup.params.probes)
+        setup.record.probes.push_back({p.point, p.approach, p.array});
+    } else {
+      setup.record = recordOf(setup.params, opt->object.empty() ? setup.tool.name : opt->object,
+                              opt->model, opt->functionalPoint, opt->functionalRadius,
+                              opt->exploreRadius, opt->behavior);
+    }
+    const ToolModel& tool = setup.tool;
     const fs::path out(opt->out);
     if (fs::exists(out / "session.json") && !opt->force)
       throw Error(out.string() + " already holds a session; use --force to overwrite it");
     ProgressReporter progress("simulate", opt->quiet);
-    writeSimulatedSession(tool, opt->sim, out, [&](double f) { progress(f); });
-    std::cout << "wrote a simulated " << tool.name << " session (" << opt->sim.trials
-              << " trials, seed " << opt->sim.seed << ") to " << out.string() << "\n";
+    writeSimulatedSession(tool, setup.params, out, [&](double f) { progress(f); }, setup.record);
+    std::cout << "wrote a simulated " << tool.name << " session (" << setup.params.trials
+              << " trials";
+    if (!setup.params.probes.empty())
+      std::cout << " and " << setup.params.probes.size() << " probe trials";
+    std::cout << ", seed " << setup.params.seed << ") to " << out.string() << "\n";
   });
 }
 

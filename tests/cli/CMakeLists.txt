@@ -9,3 +9,6 @@ endif()
 actuate_add_gtest(test_cli SOURCES CliTestSupport.cpp test_process.cpp test_register.cpp
   test_evaluate.cpp test_project.cpp test_cli_errors.cpp ${render_tests}
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)
+# simulate --touches and --extend (issue 15).
+actuate_add_gtest(test_cli_simulate SOURCES CliTestSupport.cpp test_simulate_touches.cpp
+  LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)

@@ -6,3 +6,5 @@ target_compile_definitions(test_io PRIVATE ACTUATE_PYTHON="/usr/bin/python3")
 actuate_add_gtest(test_io_large SOURCES test_session_large.cpp LIBS actuate_io LABELS slow)
 # Float WAVs with NaN and infinities, through the reader and the detector (needs the simulator).
 actuate_add_gtest(test_audio_file SOURCES test_audio_file.cpp LIBS actuate_io actuate_sim PkgConfig::SNDFILE)
+# The actuate-touches file and ground_truth.json's simulator section (issue 15).
+actuate_add_gtest(test_touches_file SOURCES test_touches_file.cpp LIBS actuate_io nlohmann_json::nlohmann_json)
