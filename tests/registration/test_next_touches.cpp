@@ -274,36 +274,67 @@ TEST(NextTouches, NoArraysIsAnError) {
   EXPECT_THROW(suggestTouches(c.field, c.terms, s, resultAt({c.truth}), {}), Error);
 }
 
-// The table and the limit on approaches from below: with up tilted 30 degrees about x (the box
-// rests on an edge), the -y face points 30 degrees below horizontal, and with a 6 cm table
-// clearance only the upper part of the box qualifies. Twenty suggestions 1 cm apart must all obey
-// both, and stay `spacing` apart.
+// A model without normals: the field is unsigned and its normals unoriented; each suggestion's
+// normal must still point out of the box (the side a ray leaves the box from).
+TEST(NextTouches, AnUnsignedFieldsNormalsAreTurnedOutward) {
+  const Box box{{-0.1, -0.075, -0.05}, {0.1, 0.075, 0.05}};
+  PointCloud cloud = unionOfBoxes({box}, 0.002);
+  cloud.normals.clear();
+  const DistanceField field = DistanceField::build(cloud);
+  ASSERT_FALSE(field.isSigned());
+  const TopPatchCase c(pose({0, 0, 1}, -40, {0.1, 0.2, 0.0}));
+  const ScoreSettings s = settingsFor(field, c.terms);
+  SuggestParams p;
+  p.count = 8;
+  const auto touches = suggestTouches(field, c.terms, s, resultAt({c.truth}), kArrays, p);
+  ASSERT_GE(touches.size(), 3u);
+  checkFrames(touches, c.truth);
+  for (const auto& t : touches) {
+    Eigen::Index axis;
+    t.modelNormal.cwiseAbs().maxCoeff(&axis);
+    EXPECT_GT(std::abs(t.modelNormal(axis)), 0.9) << t.modelNormal.transpose();
+    // On the face the normal names, and pointing away from the box's centre.
+    EXPECT_NEAR(std::abs(t.modelPoint(axis)), box.hi(axis), 0.002) << t.modelPoint.transpose();
+    EXPECT_GT(t.modelNormal(axis) * t.modelPoint(axis), 0) << t.modelPoint.transpose() << " / " << t.modelNormal.transpose();
+  }
+}
+
+// The table and the limit on approaches from below, with up tilted 30 degrees about x (the box
+// rests on an edge): the -y face points 30 degrees below horizontal and is never suggested. With
+// a 14 cm table clearance (of the box's 16 cm height along up) only a band along the +y top edge
+// qualifies: the middle of the ends, which the gain prefers once the slides are fixed, does not.
+// Twenty suggestions 1 cm apart obey both, and keep their spacing.
 TEST(NextTouches, NothingFromBelowNorNearTheTableAndSuggestionsKeepTheirSpacing) {
   const TopPatchCase c(Eigen::Matrix4d::Identity());
   const ScoreSettings s = settingsFor(c.field, c.terms);
-  SuggestParams p;
-  p.count = 20;
-  p.spacing = 0.01;
-  p.tableClearance = 0.06;
-  p.up = Eigen::Vector3d(0, std::sin(M_PI / 6), std::cos(M_PI / 6));
-  const auto touches = suggestTouches(c.field, c.terms, s, resultAt({c.truth}), kArrays, p);
-  ASSERT_GE(touches.size(), 10u);
-  double table = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d corner(i & 1 ? 0.1 : -0.1, i & 2 ? 0.075 : -0.075, i & 4 ? 0.05 : -0.05);
-    table = std::min(table, p.up.dot(corner));
+  for (double clearance : {0.01, 0.14}) {
+    SuggestParams p;
+    p.count = 20;
+    p.spacing = 0.01;
+    p.tableClearance = clearance;
+    p.up = Eigen::Vector3d(0, std::sin(M_PI / 6), std::cos(M_PI / 6));
+    const auto touches = suggestTouches(c.field, c.terms, s, resultAt({c.truth}), kArrays, p);
+    ASSERT_GE(touches.size(), 5u);
+    double table = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d corner(i & 1 ? 0.1 : -0.1, i & 2 ? 0.075 : -0.075, i & 4 ? 0.05 : -0.05);
+      table = std::min(table, p.up.dot(corner));
+    }
+    const double below = std::sin(p.maxBelowHorizontalDeg * M_PI / 180);
+    int sides = 0;
+    for (std::size_t i = 0; i < touches.size(); ++i) {
+      const auto& t = touches[i];
+      std::printf("clearance %.2f: %.4f %.4f %.4f normal %.2f %.2f %.2f height %.4f gain %.3g\n", clearance,
+                  t.modelPoint.x(), t.modelPoint.y(), t.modelPoint.z(), t.modelNormal.x(), t.modelNormal.y(),
+                  t.modelNormal.z(), p.up.dot(t.modelPoint) - table, t.gain);
+      EXPECT_GE(p.up.dot(t.modelPoint) - table, p.tableClearance - 0.002) << t.modelPoint.transpose();
+      EXPECT_GE(p.up.dot(t.modelNormal), -below - 1e-9) << t.modelNormal.transpose();
+      sides += std::abs(t.modelNormal.z()) < 0.2;
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_GE((t.modelPoint - touches[j].modelPoint).norm(), p.spacing - 1e-12) << i << " and " << j;
+    }
+    EXPECT_GT(sides, 0);
   }
-  const double below = std::sin(p.maxBelowHorizontalDeg * M_PI / 180);
-  int sides = 0;
-  for (std::size_t i = 0; i < touches.size(); ++i) {
-    const auto& t = touches[i];
-    EXPECT_GE(p.up.dot(t.modelPoint) - table, p.tableClearance - 0.002) << t.modelPoint.transpose();
-    EXPECT_GE(p.up.dot(t.modelNormal), -below - 1e-9) << t.modelNormal.transpose();
-    sides += std::abs(t.modelNormal.z()) < 0.2;
-    for (std::size_t j = 0; j < i; ++j)
-      EXPECT_GE((t.modelPoint - touches[j].modelPoint).norm(), p.spacing - 1e-12) << i << " and " << j;
-  }
-  EXPECT_GT(sides, 0);
 }
 
 // A cylinder lying along x with a key (a 1 x 4 cm ridge, 8 mm high) on top; contacts on the
@@ -407,18 +438,19 @@ TEST(NextTouches, ABlockedFaceAndTouchedPlacesAreNeverSuggested) {
                                   {{0.0, -0.02, 0.06}, {0.12, 0.02, 0.08}}};
   const DistanceField field = DistanceField::build(unionOfBoxes(boxes, 0.001));
   std::vector<Eigen::Vector3d> pts, normals;
-  for (double x = 0.0; x <= 0.12 + 1e-9; x += 0.005)
-    for (double z = 0.06; z <= 0.08 + 1e-9; z += 0.005)
+  // A grid 3 mm in from the faces' edges (at an edge the field's normal may be the other face's).
+  for (double x = 0.003; x <= 0.117 + 1e-9; x += 0.004)
+    for (double z = 0.063; z <= 0.077 + 1e-9; z += 0.0035)
       for (double y : {-0.02, 0.02}) {
         pts.emplace_back(x, y, z);
         normals.emplace_back(0, y > 0 ? 1 : -1, 0);
       }
-  for (double y = -0.02; y <= 0.02 + 1e-9; y += 0.005) {
-    for (double z = 0.04; z <= 0.08 + 1e-9; z += 0.005) {
+  for (double y = -0.017; y <= 0.017 + 1e-9; y += 0.0034) {
+    for (double z = 0.043; z <= 0.077 + 1e-9; z += 0.0034) {
       pts.emplace_back(0.0, y, z);
       normals.emplace_back(-1, 0, 0);
     }
-    for (double z = 0.06; z <= 0.08 + 1e-9; z += 0.005) {
+    for (double z = 0.063; z <= 0.077 + 1e-9; z += 0.0035) {
       pts.emplace_back(0.12, y, z);
       normals.emplace_back(1, 0, 0);
     }
@@ -429,7 +461,25 @@ TEST(NextTouches, ABlockedFaceAndTouchedPlacesAreNeverSuggested) {
   SuggestParams p;
   p.count = 10;
   p.touchedRadius = 0.025;
+  // By gain: nothing reachable and untouched constrains the vertical slide, so nothing is
+  // suggested (the other directions are pinned down already).
+  EXPECT_TRUE(suggestTouches(field, terms, s, resultAt({truth}), kArrays, p).empty());
+  // At random (the closed loop's baseline) every reachable candidate may come up: ten of them,
+  // none blocked or touched, and the same ten for the same seed.
+  p.random = true;
+  p.randomSeed = 11;
   const auto touches = suggestTouches(field, terms, s, resultAt({truth}), kArrays, p);
+  ASSERT_EQ(touches.size(), 10u);
+  const auto again = suggestTouches(field, terms, s, resultAt({truth}), kArrays, p);
+  ASSERT_EQ(again.size(), touches.size());
+  for (std::size_t i = 0; i < touches.size(); ++i) EXPECT_EQ(again[i].modelPoint, touches[i].modelPoint);
+  // ... and another ten for another seed.
+  SuggestParams other = p;
+  other.randomSeed = 12;
+  const auto others = suggestTouches(field, terms, s, resultAt({truth}), kArrays, other);
+  int same = 0;
+  for (std::size_t i = 0; i < std::min(others.size(), touches.size()); ++i) same += others[i].modelPoint == touches[i].modelPoint;
+  EXPECT_LT(same, 3);
   checkFrames(touches, truth);
   int upward = 0;
   for (const auto& t : touches) {
@@ -440,12 +490,20 @@ TEST(NextTouches, ABlockedFaceAndTouchedPlacesAreNeverSuggested) {
     // the standoff (past the first 2 clearances).
     const Eigen::Vector3d from = t.modelPoint + 2 * p.clearance * t.modelNormal;
     EXPECT_GT(rayToBoxes(boxes, from, t.modelNormal), p.standoff) << "blocked: " << t.modelPoint.transpose();
-    EXPECT_FALSE(boxes[0].onFace(t.modelPoint, 2, true, 0.002) && t.modelPoint.x() > 0.02)
+    EXPECT_FALSE(boxes[0].onFace(t.modelPoint, 2, true, 0.002) && t.modelPoint.x() > 0.02 && t.modelNormal.z() > 0.9)
         << "on the slot's floor: " << t.modelPoint.transpose();
     for (const auto& q : pts) ASSERT_GE((q - t.modelPoint).norm(), p.touchedRadius - 0.001) << "touched: " << t.modelPoint.transpose();
   }
   // The only upward faces are blocked or touched.
   EXPECT_EQ(upward, 0);
+  // Without the clearance from other parts a blocked approach is no longer blocked... the floor
+  // under the arm is 4 cm below it: with a 3 cm standoff it is reachable, and comes up by gain.
+  p.random = false;
+  p.standoff = 0.03;
+  const auto open = suggestTouches(field, terms, s, resultAt({truth}), kArrays, p);
+  ASSERT_FALSE(open.empty());
+  EXPECT_GT(open.front().modelNormal.z(), 0.9);
+  EXPECT_TRUE(boxes[0].onFace(open.front().modelPoint, 2, true, 0.002)) << open.front().modelPoint.transpose();
 }
 
 // Speed: a 60k-point model, 3000 candidates, five suggestions (reported, not asserted).
