@@ -606,6 +606,7 @@ class Simulation {
       trials_.push_back(trial);
     }
     recordingEnd_ = trials_.back().retractEnd + params_.endQuiet;
+    baseRecordingEnd_ = recordingEnd_;
   }
 
   // The probe trials (SimulatorParams::probes), after the random ones: the named array comes
@@ -867,8 +868,25 @@ class Simulation {
     const std::size_t count = static_cast<std::size_t>(std::floor(duration * params_.tactileRate));
     data.times.reserve(count);
     data.values.reserve(count * static_cast<std::size_t>(total));
+    // The recording without the probe trials: its samples and its flicker stay as they are
+    // without probes (the flicker is drawn after their noise, from the state the stream has then).
+    const std::size_t baseAudioSamples =
+        static_cast<std::size_t>(std::ceil(baseRecordingEnd_ * params_.audioRate));
+    const double baseDuration =
+        std::min(duration, static_cast<double>(baseAudioSamples) / params_.audioRate);
+    const std::size_t baseCount = std::min(
+        count, static_cast<std::size_t>(std::floor(baseDuration * params_.tactileRate)));
+    std::optional<Random> flicker;
+    // From the last random trial's retraction on, the hand moves on to the probes where it would
+    // rest without them: that vibration draws from a stream of its own, so that `rng` gives the
+    // same numbers as without probes up to baseCount.
+    Random seeds(spuriousSeed);
+    Random probeMotion(seeds.next());
+    const double lastRandomRetractEnd =
+        trials_[static_cast<std::size_t>(params_.trials) - 1].retractEnd;
     SegmentCursor cursor(trials_);
     for (std::size_t k = 0; k < count; ++k) {
+      if (k == baseCount) flicker = rng;
       // The sensor's clock jitters a little around its nominal period; never backwards.
       const double t = k == 0 ? 0.0
                               : static_cast<double>(k) * period +
@@ -888,7 +906,8 @@ class Simulation {
           const std::size_t c = static_cast<std::size_t>(a * cellsPerArray + cell);
           double v = offset[c] + drift[c].imag() + rng.normal(0.0, noise[c]);
           drift[c] *= driftStep[c];
-          if (shaking) v += rng.normal(0.0, params_.motionNoise);
+          if (shaking)
+            v += (t >= lastRandomRetractEnd ? probeMotion : rng).normal(0.0, params_.motionNoise);
           if (p > 0) {
             const Eigen::Vector3d centre = layout.cellCentre(cell);
             const double d2 =
@@ -899,23 +918,28 @@ class Simulation {
         }
       }
     }
-    // The flicker draws from its own streams, one per array, so that a longer recording (probe
-    // trials appended) keeps the earlier samples' noise and flicker.
-    addSpurious(data, spuriousSeed, duration, cellsPerArray);
+    if (!flicker) flicker = rng;
+    // Flicker after the random trials' recording (the probes' part) draws from streams of its
+    // own, one per array, so that more probes keep the earlier probes' flicker too.
+    addSpurious(data, *flicker, 0.0, baseDuration, baseCount, cellsPerArray);
+    if (duration > baseDuration) {
+      for (int a = 0; a < kArrayCount; ++a) {
+        Random arrayRng(seeds.next());
+        addSpurious(data, arrayRng, baseDuration, duration, data.times.size(), cellsPerArray, a);
+      }
+    }
     return data;
   }
 
   // A few cells that flicker for a sample or three: cable noise, a brushed wire.
-  void addSpurious(TactileData& data, std::uint64_t seed, double duration,
-                   int cellsPerArray) const {
+  // Over [from, duration), on the samples before `end`; all arrays, or only `onlyArray`.
+  void addSpurious(TactileData& data, Random& rng, double from, double duration, std::size_t end,
+                   int cellsPerArray, int onlyArray = -1) const {
     if (params_.spuriousRate <= 0 || data.times.empty()) return;
-    Random seeds(seed);
-    std::array<std::uint64_t, kArrayCount> arraySeeds{};
-    for (auto& arraySeed : arraySeeds) arraySeed = seeds.next();
     for (int a = 0; a < kArrayCount; ++a) {
-      Random rng(arraySeeds[static_cast<std::size_t>(a)]);
+      if (onlyArray >= 0 && a != onlyArray) continue;
       const TactileArrayLayout& layout = layouts_[static_cast<std::size_t>(a)];
-      double t = -std::log(1.0 - rng.uniform()) / params_.spuriousRate;
+      double t = from + -std::log(1.0 - rng.uniform()) / params_.spuriousRate;
       while (t < duration) {
         const std::size_t start = static_cast<std::size_t>(t * params_.tactileRate);
         const int length =
@@ -930,7 +954,7 @@ class Simulation {
           const int column = a * cellsPerArray + r * layout.cols + c;
           for (int s = 0; s < length; ++s) {
             const std::size_t k = start + static_cast<std::size_t>(s);
-            if (k >= data.times.size()) break;
+            if (k >= end) break;
             data.values[k * static_cast<std::size_t>(data.totalCells) +
                         static_cast<std::size_t>(column)] +=
                 static_cast<float>(amplitude * rng.uniform(0.6, 1.0));
@@ -992,6 +1016,7 @@ class Simulation {
   Eigen::Isometry3d robotFromModel_ = Eigen::Isometry3d::Identity();
   std::vector<TrialPlan> trials_;
   double recordingEnd_ = 0;
+  double baseRecordingEnd_ = 0;  // without the probe trials
 };
 
 }  // namespace
