@@ -83,6 +83,9 @@ TEST_F(DetectCommand, WritesEventsCsvAndCloudsMatchingTheGroundTruth) {
   EXPECT_EQ(rows[0], "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm");
   const actuate::Session session = actuate::readSession(root_ / "s");
   int positives = 0, touches = 0, agree = 0;
+  // A+ / A- hold a point only for trials in which the actuation array touched (issue 15).
+  const int actuationColumn = 3 + session.arrayIndex(session.actuationArray);
+  int positivePoints = 0, negativePoints = 0;
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const auto f = split(rows[i]);
     ASSERT_EQ(f.size(), 7u) << rows[i];
@@ -90,6 +93,7 @@ TEST_F(DetectCommand, WritesEventsCsvAndCloudsMatchingTheGroundTruth) {
     const bool actuated = f[1] == "1";
     EXPECT_EQ(actuated, !f[2].empty());  // a time exactly when actuated
     positives += actuated;
+    if (!f[static_cast<std::size_t>(actuationColumn)].empty()) ++(actuated ? positivePoints : negativePoints);
     agree += actuated == session.groundTruth->trials[i - 1].actuated;
     const auto& trial = session.trials[i - 1];
     if (actuated) {
@@ -113,8 +117,9 @@ TEST_F(DetectCommand, WritesEventsCsvAndCloudsMatchingTheGroundTruth) {
       EXPECT_THAT(*h, HasSubstr(prop));
   }
   EXPECT_THAT(t, HasSubstr("element vertex " + std::to_string(touches) + "\n"));
-  EXPECT_THAT(ap, HasSubstr("element vertex " + std::to_string(positives) + "\n"));
-  EXPECT_THAT(am, HasSubstr("element vertex " + std::to_string(20 - positives) + "\n"));
+  EXPECT_GE(positivePoints + negativePoints, 19);
+  EXPECT_THAT(ap, HasSubstr("element vertex " + std::to_string(positivePoints) + "\n"));
+  EXPECT_THAT(am, HasSubstr("element vertex " + std::to_string(negativePoints) + "\n"));
 }
 
 TEST_F(DetectCommand, ThresholdFlagsAndParamsFileChangeTheResult) {

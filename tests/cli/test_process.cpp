@@ -64,14 +64,28 @@ TEST(Process, EventCloudsHaveTrialArrayTime) {
         << name << ":\n"
         << header;
   }
-  // One A point per trial: A+ and A- together hold all 30.
+  // One A point per trial in which the actuation array (f3) touched (issue 15: none where it
+  // touched nothing): as many as events.csv's rows with a touch_f3 time.
   auto vertices = [](const fs::path& f) {
     const std::string h = plyHeader(f);
     const std::size_t at = h.find("element vertex ");
     return at == std::string::npos ? -1 : std::stoi(h.substr(at + 15));
   };
+  std::istringstream rows(readText(processedFolder() / "events.csv"));
+  std::string row;
+  std::getline(rows, row);
+  ASSERT_EQ(row, "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm");
+  int f3Touched = 0;
+  while (std::getline(rows, row)) {
+    std::vector<std::string> cells;
+    std::stringstream fields(row);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    if (cells.size() > 5 && !cells[5].empty()) ++f3Touched;
+  }
+  EXPECT_GE(f3Touched, 28);  // of 30
   EXPECT_EQ(
-      vertices(processedFolder() / "A_plus.ply") + vertices(processedFolder() / "A_minus.ply"), 30);
+      vertices(processedFolder() / "A_plus.ply") + vertices(processedFolder() / "A_minus.ply"),
+      f3Touched);
   EXPECT_GT(vertices(processedFolder() / "T.ply"), 30);
 }
 
