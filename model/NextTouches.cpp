@@ -19,9 +19,9 @@ namespace {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
-// A pair of hypotheses counts as settled by a touch that separates their predicted contacts by
-// more than this (m).
-constexpr double kSettledSeparation = 0.01;
+// A touch counts towards telling two hypotheses apart only where their predicted contacts
+// differ by more than this (m): below it the contacts' own scatter hides the difference.
+constexpr double kMinSeparation = 0.002;
 
 Eigen::Vector3d apply(const Eigen::Matrix4d& t, const Eigen::Vector3d& p) {
   return t.topLeftCorner<3, 3>() * p + t.topRightCorner<3, 1>();
@@ -237,19 +237,46 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
         c.predicted[k] = s < 0 ? miss : s;
       }
     }
-  std::vector<std::pair<std::size_t, std::size_t>> unsettled;
+  // Each pair of hypotheses needs params.evidence units of evidence to be told apart: a touch
+  // whose predicted contacts differ by s adds (min(s, truncation) / sigma)^2, sigma the
+  // contacts' RMS residual under the best pose (a difference beyond the truncation costs no
+  // more in the score). One touch where a turned pose predicts empty space settles that pair; a
+  // 3.5 mm switch seen through 3 mm of forward-kinematics scatter needs several.
+  const double sigma2 = std::max(result.hypotheses.empty() ? result.cost : result.hypotheses.front().cost,
+                                 0.25 * field.voxel() * field.voxel());
+  const double cap = std::max(settings.truncation, kMinSeparation);
+  struct Pair {
+    std::size_t a, b;
+    double need;
+  };
+  std::vector<Pair> pairs;
   for (std::size_t a = 0; a < nh; ++a)
-    for (std::size_t b = a + 1; b < nh; ++b) unsettled.emplace_back(a, b);
-
-  auto separation = [&](const Candidate& c) {
-    double best = 0;
-    for (const auto& p : unsettled) best = std::max(best, std::abs(c.predicted[p.first] - c.predicted[p.second]));
-    return best;
+    for (std::size_t b = a + 1; b < nh; ++b) pairs.push_back({a, b, params.evidence});
+  auto evidence = [&](const Candidate& c, const Pair& p) {
+    const double s = std::abs(c.predicted[p.a] - c.predicted[p.b]);
+    if (!(s > kMinSeparation)) return 0.0;
+    const double capped = std::min(s, cap);
+    return capped * capped / sigma2;
+  };
+  // The evidence a touch adds towards the pairs still open, and the largest separation it makes.
+  auto discreteGain = [&](const Candidate& c, double* widest) {
+    double gain = 0;
+    *widest = 0;
+    for (const Pair& p : pairs)
+      if (p.need > 0) {
+        const double e = evidence(c, p);
+        gain += std::min(p.need, e);
+        if (e > 0) *widest = std::max(*widest, std::abs(c.predicted[p.a] - c.predicted[p.b]));
+      }
+    return gain;
   };
   std::vector<bool> used(cands.size(), false);
-  auto farFromChosen = [&](const Candidate& c) {
+  // Suggestions keep params.spacing apart, except repeated touches that tell hypotheses apart:
+  // a small feature may need several, a quarter of the spacing apart.
+  auto farFromChosen = [&](const Candidate& c, bool discrete) {
+    const double spacing = discrete ? 0.25 * params.spacing : params.spacing;
     for (const auto& t : out)
-      if ((t.modelPoint - c.point).squaredNorm() < params.spacing * params.spacing) return false;
+      if ((t.modelPoint - c.point).squaredNorm() < spacing * spacing) return false;
     return true;
   };
   Random rng(params.randomSeed);
@@ -271,18 +298,17 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
       const Eigen::SelfAdjointEigenSolver<Matrix6d> e(g, Eigen::EigenvaluesOnly);
       return smallestSum(e.eigenvalues(), k) - baseSum;
     };
-    // Discrete first, while some candidate settles an unsettled pair (a pick that settles none
-    // is left to the continuous gain).
+    // Discrete first, while some candidate adds evidence towards an open pair.
     bool discrete = false;
-    std::vector<double> gains(cands.size(), -1.0);
-    if (!unsettled.empty()) {
+    std::vector<double> gains(cands.size(), -1.0), widest(cands.size(), 0.0);
+    if (nh > 1) {
       for (std::size_t i = 0; i < cands.size(); ++i)
-        if (!used[i] && farFromChosen(cands[i])) gains[i] = separation(cands[i]);
-      discrete = *std::max_element(gains.begin(), gains.end()) > kSettledSeparation;
+        if (!used[i] && farFromChosen(cands[i], true)) gains[i] = discreteGain(cands[i], &widest[i]);
+      discrete = *std::max_element(gains.begin(), gains.end()) > 1.0;
     }
     if (!discrete)
       for (std::size_t i = 0; i < cands.size(); ++i)
-        gains[i] = !used[i] && farFromChosen(cands[i]) ? continuousGain(cands[i]) : -1.0;
+        gains[i] = !used[i] && farFromChosen(cands[i], false) ? continuousGain(cands[i]) : -1.0;
     std::size_t pick = cands.size();
     if (params.random) {
       std::vector<std::size_t> open;
@@ -291,7 +317,7 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
       if (open.empty()) break;
       pick = open[rng.index(open.size())];
     } else {
-      double best = epsilon;
+      double best = discrete ? 1.0 : epsilon;
       for (std::size_t i = 0; i < cands.size(); ++i)
         if (gains[i] > best) {
           best = gains[i];
@@ -307,16 +333,12 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
     t.robotPoint = apply(t0inv, c.point);
     t.robotApproach = -(r0.transpose() * c.normal);
     t.array = arrays.front();
-    t.gain = std::max(0.0, gains[pick]);
+    t.gain = discrete ? widest[pick] : std::max(0.0, gains[pick]);
     t.gainKind = discrete ? "hypothesis_separation_m" : "min_eigenvalue";
     out.push_back(t);
     h += c.row * c.row.transpose();
-    if (discrete) {
-      std::vector<std::pair<std::size_t, std::size_t>> left;
-      for (const auto& p : unsettled)
-        if (!(std::abs(c.predicted[p.first] - c.predicted[p.second]) > kSettledSeparation)) left.push_back(p);
-      unsettled = std::move(left);
-    }
+    if (nh > 1)
+      for (Pair& p : pairs) p.need -= evidence(c, p);
   }
   return out;
 }

@@ -6,6 +6,7 @@
 // point-to-plane information matrix (Gelfand et al. 2003, stable sampling); for discrete
 // hypotheses by how far apart the hypotheses predict the contact along the approach.
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,13 +36,21 @@ struct SuggestParams {
   double standoff = 0.06;        // m: the approach starts this far out along the normal
   double clearance = 0.005;      // m: the approach path stays this far from other parts of the tool
   double tableClearance = 0.01;  // m: a suggested point lies at least this far above the table
-  double touchedRadius = 0.02;   // m: not within this of a recorded contact
+  double touchedRadius = 0.01;   // m: not within this of a recorded contact
   double spacing = 0.02;         // m: suggestions at least this far apart
   int candidates = 3000;         // model surface points considered (farthest-point sample)
+  // Evidence each pair of hypotheses needs before it counts as told apart: the sum over the
+  // suggested touches of (separation of their predicted contacts / the contacts' RMS residual)^2,
+  // each separation capped at the score's truncation. 9: three residuals' worth.
+  double evidence = 9.0;
   // A line that misses the tool under a hypothesis predicts its contact this far along (m).
   double missDistance = 0.05;
   // Approaches no more than this far below horizontal (deg): sides and ends, never from below.
   double maxBelowHorizontalDeg = 10.0;
+  // The closed loop's baseline (bench, tests): reachable candidates drawn at random, not by
+  // gain (the gain is still reported). Deterministic for randomSeed.
+  bool random = false;
+  std::uint64_t randomSeed = 1;
 };
 
 // Suggestions, best first, at most params.count; empty when nothing reachable gains anything.

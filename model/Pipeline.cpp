@@ -74,6 +74,7 @@ const RegistrationResult& Pipeline::registerEvents(const RegistrationParams& par
   } else {
     registration_ = registrationEngine_.align(c, params, nullptr, progress);
   }
+  registrationParams_ = params;
   densityStale_ = true;
   return *registration_;
 }
@@ -84,8 +85,20 @@ const RegistrationResult& Pipeline::useTransform(const Eigen::Matrix4d& transfor
   pairFit_.reset();
   registration_ =
       registrationEngine_.score(registrationInput(detection_->clouds), transform, params);
+  registrationParams_ = params;
   densityStale_ = true;
   return *registration_;
+}
+
+std::vector<NextTouch> Pipeline::nextTouches(const SuggestParams& params) {
+  if (!detection_ || !registration_) throw Error("register the events before suggesting touches");
+  if (registration_->confident || params.count <= 0) return {};
+  std::vector<std::string> arrays = session_.localizationArrays;
+  if (arrays.empty() && !session_.actuationArray.empty()) arrays.push_back(session_.actuationArray);
+  if (arrays.empty()) throw Error("the session names no localization array to touch with");
+  // The registration's own parameters: the field and the scorer's terms must be the ones it used.
+  return registrationEngine_.suggestTouches(registrationInput(detection_->clouds), *registration_,
+                                            registrationParams_, arrays, params);
 }
 
 Eigen::Matrix4d Pipeline::modelFromRobot() const {

@@ -12,6 +12,7 @@
 #include "DensityEstimator.h"
 #include "EventDetector.h"
 #include "Mesh.h"
+#include "NextTouches.h"
 #include "Registration.h"
 #include "Session.h"
 
@@ -21,6 +22,7 @@ struct PipelineParams {
   DetectionParams detection;
   RegistrationParams registration;
   DensityParams density;
+  SuggestParams suggest;  // where to touch next (model/NextTouches.h)
 };
 
 // A manual seed: an explicit transform, or point pairs (C point, P point) fitted rigidly.
@@ -62,6 +64,10 @@ class Pipeline {
   // Needs detect().
   const RegistrationResult& useTransform(const Eigen::Matrix4d& transform,
                                          const RegistrationParams& params);
+  // Where to touch next to settle the registration, touching with the session's localization
+  // arrays (its actuation array when it names none): empty when the registration is confident
+  // or params.count is 0. Needs a registration.
+  std::vector<NextTouch> nextTouches(const SuggestParams& params);
   // Uses the registration's transform (identity before any registration). Needs detect().
   const DensityResult& density(const DensityParams& params);
 
@@ -83,6 +89,7 @@ class Pipeline {
   Registration registrationEngine_;
   std::optional<DetectionResult> detection_;
   std::optional<RegistrationResult> registration_;
+  RegistrationParams registrationParams_;  // what registration_ was made with
   std::optional<PairFit> pairFit_;
   std::optional<DensityResult> density_;
   std::optional<DensityParams> densityParams_;

@@ -26,6 +26,7 @@
 #include "Error.h"
 #include "Fpcs.h"
 #include "GlobalSearch.h"
+#include "NextTouches.h"
 #include "PoseAnalysis.h"
 #include "Random.h"
 
@@ -382,6 +383,18 @@ void Registration::Internals::analyse(const ScoreTerms& terms, const ScoreSettin
     result.message += "; not confident: " + std::to_string(result.hypotheses.size()) +
                       " hypothesis(es) within the noise, " + std::to_string(result.unconstrained.size()) +
                       " unconstrained direction(s)";
+}
+
+std::vector<NextTouch> Registration::suggestTouches(const RegistrationInput& input,
+                                                    const RegistrationResult& result,
+                                                    const RegistrationParams& params,
+                                                    const std::vector<std::string>& arrays,
+                                                    const SuggestParams& suggest) {
+  if (d_->target.points.empty()) throw Error("suggestTouches: no target (setTarget first)");
+  d_->prepareField(params);
+  const ScoreTerms terms = termsOf(input);
+  return ::actuate::suggestTouches(*d_->field, terms, scoreSettings(params, *d_->field, terms), result,
+                                   arrays, suggest);
 }
 
 Registration::Registration() : d_(std::make_unique<Internals>()) {}

@@ -17,6 +17,9 @@
 
 namespace actuate {
 
+struct NextTouch;
+struct SuggestParams;
+
 struct RegistrationParams {
   enum class Method { SacIaIcp, Icp, Global, FpcsIcp };
   Method method = Method::SacIaIcp;
@@ -202,6 +205,12 @@ class Registration {
   // directions analysed (a stored transform says what it leaves open, too).
   RegistrationResult score(const RegistrationInput& input, const Eigen::Matrix4d& transform,
                            const RegistrationParams& params);
+  // Where to touch next to settle `result` (made from `input` with `params`), touching with one
+  // of `arrays` (model/NextTouches.h). Needs setTarget(); uses the cached distance field.
+  std::vector<NextTouch> suggestTouches(const RegistrationInput& input, const RegistrationResult& result,
+                                        const RegistrationParams& params,
+                                        const std::vector<std::string>& arrays,
+                                        const SuggestParams& suggest);
   // How often the target's features were computed (to check the cache).
   int targetFeatureComputations() const;
 
