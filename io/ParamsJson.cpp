@@ -237,9 +237,39 @@ void densityFromJson(const Json& j, const std::string& path, const std::string& 
   if (p.threads < 0) throw FileError(source, 0, path + "threads", "must not be negative (0: all)");
 }
 
+void suggestFromJson(const Json& j, const std::string& path, const std::string& source,
+                     SuggestParams& p) {
+  checkKeys(j, {"count", "standoff", "clearance", "table_clearance", "touched_radius", "spacing",
+                "candidates", "miss_distance", "max_below_horizontal_deg", "evidence"},
+            path, source);
+  take(j, "count", path, source, p.count);
+  take(j, "standoff", path, source, p.standoff);
+  take(j, "clearance", path, source, p.clearance);
+  take(j, "table_clearance", path, source, p.tableClearance);
+  take(j, "touched_radius", path, source, p.touchedRadius);
+  take(j, "spacing", path, source, p.spacing);
+  take(j, "candidates", path, source, p.candidates);
+  take(j, "miss_distance", path, source, p.missDistance);
+  take(j, "max_below_horizontal_deg", path, source, p.maxBelowHorizontalDeg);
+  take(j, "evidence", path, source, p.evidence);
+  if (p.count < 0) throw FileError(source, 0, path + "count", "must not be negative (0: none)");
+  if (p.candidates < 1) throw FileError(source, 0, path + "candidates", "must be at least 1");
+  for (const auto& [value, key] : {std::pair<double, const char*>{p.standoff, "standoff"},
+                                   {p.missDistance, "miss_distance"},
+                                   {p.evidence, "evidence"}})
+    if (!(value > 0)) throw FileError(source, 0, path + key, "must be positive");
+  for (const auto& [value, key] : {std::pair<double, const char*>{p.clearance, "clearance"},
+                                   {p.tableClearance, "table_clearance"},
+                                   {p.touchedRadius, "touched_radius"},
+                                   {p.spacing, "spacing"}})
+    if (!(value >= 0)) throw FileError(source, 0, path + key, "must not be negative");
+  if (!(p.maxBelowHorizontalDeg >= 0 && p.maxBelowHorizontalDeg <= 90))
+    throw FileError(source, 0, path + "max_below_horizontal_deg", "must be between 0 and 90");
+}
+
 bool isGrouped(const Json& j) {
-  return j.is_object() &&
-         (j.contains("detection") || j.contains("registration") || j.contains("density"));
+  return j.is_object() && (j.contains("detection") || j.contains("registration") ||
+                           j.contains("density") || j.contains("suggest"));
 }
 
 }  // namespace
@@ -307,10 +337,24 @@ Json densityParamsToJsonValue(const DensityParams& p) {
           {"threads", p.threads}};
 }
 
+Json suggestParamsToJsonValue(const SuggestParams& p) {
+  return {{"count", p.count},
+          {"standoff", p.standoff},
+          {"clearance", p.clearance},
+          {"table_clearance", p.tableClearance},
+          {"touched_radius", p.touchedRadius},
+          {"spacing", p.spacing},
+          {"candidates", p.candidates},
+          {"miss_distance", p.missDistance},
+          {"max_below_horizontal_deg", p.maxBelowHorizontalDeg},
+          {"evidence", p.evidence}};
+}
+
 Json pipelineParamsToJsonValue(const PipelineParams& p) {
   return {{"detection", detectionParamsToJsonValue(p.detection)},
           {"registration", registrationParamsToJsonValue(p.registration)},
-          {"density", densityParamsToJsonValue(p.density)}};
+          {"density", densityParamsToJsonValue(p.density)},
+          {"suggest", suggestParamsToJsonValue(p.suggest)}};
 }
 
 void pipelineParamsFromJson(const Json& j, const std::string& prefix, const std::string& source,
@@ -319,12 +363,13 @@ void pipelineParamsFromJson(const Json& j, const std::string& prefix, const std:
     detectionFromJson(j, prefix, source, p.detection);
     return;
   }
-  checkKeys(j, {"detection", "registration", "density"}, prefix, source);
+  checkKeys(j, {"detection", "registration", "density", "suggest"}, prefix, source);
   if (j.contains("detection"))
     detectionFromJson(j["detection"], prefix + "detection.", source, p.detection);
   if (j.contains("registration"))
     registrationFromJson(j["registration"], prefix + "registration.", source, p.registration);
   if (j.contains("density")) densityFromJson(j["density"], prefix + "density.", source, p.density);
+  if (j.contains("suggest")) suggestFromJson(j["suggest"], prefix + "suggest.", source, p.suggest);
 }
 
 }  // namespace detail

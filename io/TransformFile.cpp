@@ -9,6 +9,7 @@
 #include "io/JsonDetail.h"
 #include "io/ResultWriter.h"
 #include "io/SessionIoDetail.h"
+#include "io/TouchesFile.h"
 #include "model/Error.h"
 
 namespace actuate {
@@ -204,6 +205,8 @@ std::string transformRecordToJson(const TransformRecord& record) {
   j["used_free_space"] = r.usedFreeSpace;
   j["free_space_points"] = r.freeSpacePoints;
   j["field_seconds"] = finiteOrNull(r.fieldSeconds);
+  j["next_touches"] = touchesToJson(record.nextTouches);
+  j["next_touches_count"] = record.suggestCount >= 0 ? Json(record.suggestCount) : Json(nullptr);
   j["params"] = detail::registrationParamsToJsonValue(record.params);
   if (!record.inputs.empty()) j["inputs"] = record.inputs;
   return detail::prettyJson(j);
@@ -245,6 +248,13 @@ TransformRecord readTransformRecord(const std::filesystem::path& file) {
   if (r.freeSpacePoints < 0)
     throw FileError(source, 0, "free_space_points", "must not be negative");
   r.fieldSeconds = optionalNumber(j, "field_seconds", "", source, 0).value_or(0);
+  // Issue 15's keys; absent in older files.
+  if (const auto t = j.find("next_touches"); t != j.end() && !t->is_null())
+    record.nextTouches = touchesFromJson(*t, source, "next_touches");
+  if (const auto c = j.find("next_touches_count"); c != j.end() && !c->is_null()) {
+    detail::take(j, "next_touches_count", "", source, record.suggestCount);
+    if (record.suggestCount < 0) throw FileError(source, 0, "next_touches_count", "must not be negative");
+  }
   return record;
 }
 

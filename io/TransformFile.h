@@ -18,7 +18,8 @@
 // "objective", "normal_cost", "free_space_cost"}), unconstrained ({"type": "rotation" or
 // "translation", "axis": model-frame unit vector, "point": on a rotation's axis, "range":
 // degrees or metres, null when unbounded}), used_normals, used_free_space, free_space_points,
-// field_seconds.
+// field_seconds; next_touches (where to touch next, issue 15: {"model_point", "model_normal",
+// "robot_point", "robot_approach", "array", "gain", "gain_kind"}) and next_touches_count.
 // Readers need only "matrix"; a file without the other keys still reads.
 //
 // pairs CSV: header source_x,source_y,source_z,target_x,target_y,target_z, one row per point
@@ -29,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "model/NextTouches.h"
 #include "model/Registration.h"
 
 namespace actuate {
@@ -43,6 +45,11 @@ struct TransformRecord {
   // io/ProjectFile.h): "registration", "pairs", "pairs+icp", "seed+icp", or a stored one's.
   // Empty: not written.
   std::string madeBy;
+  // Where to touch next (issue 15; "next_touches", docs/cli.md): empty for a confident result.
+  std::vector<NextTouch> nextTouches;
+  // The most touches that were asked for ("next_touches_count"; -1: not known): a list shorter
+  // than this holds every reachable touch that gains anything.
+  int suggestCount = -1;
   // Extra string entries for the "inputs" key (e.g. "source", "target" paths); may be empty.
   std::map<std::string, std::string> inputs;
 };
