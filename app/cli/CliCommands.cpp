@@ -27,6 +27,8 @@ int runCli(int argc, char** argv) {
   addRegisterCommand(app);
   addProcessCommand(app);
   addEvaluateCommand(app);
+  addSuggestCommand(app);
+  addExploreCommand(app);
 #ifdef ACTUATE_HAVE_RENDER
   addRenderCommand(app);
 #endif

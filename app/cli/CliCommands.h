@@ -18,6 +18,8 @@ void addDetectCommand(CLI::App& app);
 void addRegisterCommand(CLI::App& app);
 void addProcessCommand(CLI::App& app);
 void addEvaluateCommand(CLI::App& app);
+void addSuggestCommand(CLI::App& app);
+void addExploreCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);  // with the scene library (ACTUATE_BUILD_GUI)
 
 }  // namespace actuate

@@ -16,6 +16,7 @@
 
 #include "actuate/Version.h"
 #include "app/cli/CliCommands.h"
+#include "app/cli/ProcessCommand.h"
 #include "app/cli/DetectionOptions.h"
 #include "app/cli/ProgressReporter.h"
 #include "app/cli/RegistrationOptions.h"
@@ -43,20 +44,6 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
 namespace {
-
-struct ProcessOptions {
-  std::string session, model, project, saveProject, out, colorMap = "viridis";
-  std::optional<std::size_t> modelPoints;
-  std::optional<std::uint64_t> modelSeed;
-  bool quiet = false;
-  bool reregister = false;  // --register: from the project's seed, not its stored transform
-  DetectionOptions detection;
-  RegistrationOptions registration;
-#ifdef ACTUATE_HAVE_RENDER
-  std::string snapshot;
-  SnapshotOptions snapshotOptions;
-#endif
-};
 
 fs::path absoluteNormal(const fs::path& p) { return fs::absolute(p).lexically_normal(); }
 
@@ -98,7 +85,9 @@ Json matrixJson(const Eigen::Matrix4d& m) {
   return rows;
 }
 
-void run(const ProcessOptions& opt) {
+}  // namespace
+
+void runProcess(const ProcessOptions& opt) {
   StageClock clock;
 #ifdef ACTUATE_HAVE_RENDER
   if (!opt.snapshot.empty()) {  // fail before the work, not after it
@@ -116,8 +105,12 @@ void run(const ProcessOptions& opt) {
     throw Error("no output folder: give --out DIR (or \"output\" in the project file)");
   PipelineParams params;
   params.detection = opt.detection.resolve(project.parameters.detection);
-  params.registration = opt.registration.resolveRegistration(project.parameters.registration);
+  RegistrationParams baseRegistration = project.parameters.registration;
+  if (opt.defaultMethod && opt.project.empty()) baseRegistration.method = *opt.defaultMethod;
+  params.registration = opt.registration.resolveRegistration(baseRegistration);
   params.density = opt.registration.resolveDensity(project.parameters.density);
+  params.suggest = opt.registration.resolveSuggest(project.parameters.suggest);
+  if (opt.adjust) opt.adjust(params);
   // A seed on the command line replaces the project's (it is never combined with it).
   const std::optional<ManualSeed> flagSeed = opt.registration.seed();
   const ManualSeed seed = flagSeed ? *flagSeed : project.seed;
@@ -182,6 +175,9 @@ void run(const ProcessOptions& opt) {
   if (!stored && !reg.converged) std::cerr << "warning: registration: " << reg.message << "\n";
   const DensityResult& density = pipeline->density(params.density);
   clock.lap("density");
+  // Where to touch next (none for a confident registration).
+  const std::vector<NextTouch> nextTouches = pipeline->nextTouches(params.suggest);
+  clock.lap("suggest");
 
   std::error_code ec;
   fs::create_directories(outDir, ec);
@@ -201,6 +197,8 @@ void run(const ProcessOptions& opt) {
   record.madeBy = stored ? stored->madeBy : madeBy(seed, reg);
   record.inputs = {{"session", absoluteNormal(sessionDir).string()},
                    {"model", absoluteNormal(modelPath).string()}};
+  record.nextTouches = nextTouches;
+  record.suggestCount = params.suggest.count;
   writeTransformFile(record, outDir / "transform.json");
   clock.lap("write");
 
@@ -351,8 +349,6 @@ void run(const ProcessOptions& opt) {
 #endif
 }
 
-}  // namespace
-
 void addProcessCommand(CLI::App& app) {
   auto opt = std::make_shared<ProcessOptions>();
   auto* cmd = app.add_subcommand(
@@ -379,7 +375,7 @@ void addProcessCommand(CLI::App& app) {
                   "Render the result offscreen to this PNG at the end (as `render`; needs X)");
   opt->snapshotOptions.add(*cmd, "snapshot-");
 #endif
-  cmd->callback([opt] { run(*opt); });
+  cmd->callback([opt] { runProcess(*opt); });
 }
 
 }  // namespace actuate

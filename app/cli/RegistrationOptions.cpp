@@ -153,6 +153,10 @@ void RegistrationOptions::add(CLI::App& cmd, bool withDensity) {
         "--peak-min-evidence", peakMinEvidence_,
         "Density peak: A+ points vote only where n+ + n- reaches this" + dflt(dd.peakMinEvidence));
     cmd.add_option("--threads", threads_, "Density: threads; 0: all" + dflt(dd.threads));
+    const SuggestParams ds;
+    cmd.add_option("--next-touches", nextTouches_,
+                   "Where to touch next: at most this many suggestions for a registration that is "
+                   "not confident; 0: none" + dflt(ds.count));
   }
 }
 
@@ -202,6 +206,7 @@ PipelineParams RegistrationOptions::resolve(const PipelineParams& base) const {
   set("density", "min_evidence", minEvidence_);
   set("density", "peak_min_evidence", peakMinEvidence_);
   set("density", "threads", threads_);
+  set("suggest", "count", nextTouches_);
   // An empty object would read as a (bare) detection group; nothing to overlay then anyway.
   if (!j.empty()) pipelineParamsFromJson(j.dump(), "command line", p);
   return p;
@@ -217,6 +222,12 @@ DensityParams RegistrationOptions::resolveDensity(const DensityParams& base) con
   PipelineParams p;
   p.density = base;
   return resolve(p).density;
+}
+
+SuggestParams RegistrationOptions::resolveSuggest(const SuggestParams& base) const {
+  PipelineParams p;
+  p.suggest = base;
+  return resolve(p).suggest;
 }
 
 std::optional<ManualSeed> RegistrationOptions::seed() const {
@@ -285,6 +296,16 @@ void printRegistration(const TransformRecord& record, std::ostream& out) {
       std::snprintf(line, sizeof line, "    %s along (%.3f, %.3f, %.3f)%s: %s\n",
                     rotation ? "rotation" : "translation", u.axis.x(), u.axis.y(), u.axis.z(),
                     rotation ? " through the axis point" : "", range.c_str());
+      out << line;
+    }
+    for (std::size_t i = 0; i < record.nextTouches.size(); ++i) {
+      const NextTouch& t = record.nextTouches[i];
+      std::snprintf(line, sizeof line,
+                    "  next touch %zu: %s at (%.4f, %.4f, %.4f) m (robot), approach (%.2f, %.2f, "
+                    "%.2f), gain %.3g (%s)\n",
+                    i + 1, t.array.c_str(), t.robotPoint.x(), t.robotPoint.y(), t.robotPoint.z(),
+                    t.robotApproach.x(), t.robotApproach.y(), t.robotApproach.z(), t.gain,
+                    t.gainKind.c_str());
       out << line;
     }
   };

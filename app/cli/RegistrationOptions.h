@@ -20,6 +20,8 @@ class RegistrationOptions {
   void add(CLI::App& cmd, bool withDensity);
   RegistrationParams resolveRegistration(const RegistrationParams& base = {}) const;
   DensityParams resolveDensity(const DensityParams& base = {}) const;
+  // Where to touch next (--next-touches, and the --params file's "suggest" group).
+  SuggestParams resolveSuggest(const SuggestParams& base = {}) const;
   // The seed of --seed-transform or --seed-pairs; nullopt when neither was given.
   std::optional<ManualSeed> seed() const;
   // The seed file given (empty when none) and which kind it is ("transform" or "pairs").
@@ -50,7 +52,7 @@ class RegistrationOptions {
   std::optional<std::string> icpSchedule_;  // "0.05,0.02" or "none"
   std::optional<std::uint64_t> sacSeed_;
   std::optional<double> densityRadius_;
-  std::optional<int> minEvidence_, peakMinEvidence_, threads_;
+  std::optional<int> minEvidence_, peakMinEvidence_, threads_, nextTouches_;
 };
 
 // Where ICP starts for this seed and method: "seed pairs", "seed transform", "sac-ia",
