@@ -47,3 +47,7 @@ endif()
 # eval_transients: the paper's audio rule and the transient rule on short clicks (sim/ClickSession).
 add_executable(eval_transients eval_transients.cpp)
 target_link_libraries(eval_transients PRIVATE actuate_sim actuate_io actuate_warnings)
+
+# bench_explore: the closed loop of issue 15 (suggested touches against random ones).
+add_executable(bench_explore bench_explore.cpp)
+target_link_libraries(bench_explore PRIVATE actuate_sim actuate_warnings)
