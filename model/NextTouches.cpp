@@ -22,6 +22,9 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 // A touch counts towards telling two hypotheses apart only where their predicted contacts
 // differ by more than this (m): below it the contacts' own scatter hides the difference.
 constexpr double kMinSeparation = 0.002;
+// A touch that counts for less than this towards telling the hypotheses apart is not worth a
+// discrete pick: the continuous gain takes over.
+constexpr double kMinEvidence = 0.1;
 
 Eigen::Vector3d apply(const Eigen::Matrix4d& t, const Eigen::Vector3d& p) {
   return t.topLeftCorner<3, 3>() * p + t.topRightCorner<3, 1>();
@@ -237,11 +240,13 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
         c.predicted[k] = s < 0 ? miss : s;
       }
     }
-  // Each pair of hypotheses needs params.evidence units of evidence to be told apart: a touch
-  // whose predicted contacts differ by s adds (min(s, truncation) / sigma)^2, sigma the
-  // contacts' RMS residual under the best pose (a difference beyond the truncation costs no
-  // more in the score). One touch where a turned pose predicts empty space settles that pair; a
-  // 3.5 mm switch seen through 3 mm of forward-kinematics scatter needs several.
+  // Each pair of hypotheses needs params.evidence decisive touches before it counts as told
+  // apart: the hypothesis test of the next registration (a paired test over the contacts)
+  // rejects a pose only when several contacts speak against it, however far off each is. A
+  // touch whose predicted contacts differ by s counts (min(s, truncation) / (3 sigma))^2, at
+  // most 1, sigma the contacts' RMS residual under the best pose (a difference beyond the
+  // truncation costs no more in the score). Where a turned pose predicts empty space a touch
+  // counts 1; the flashlight's 3.5 mm switch seen through ~2.2 mm of scatter counts 0.28.
   const double sigma2 = std::max(result.hypotheses.empty() ? result.cost : result.hypotheses.front().cost,
                                  0.25 * field.voxel() * field.voxel());
   const double cap = std::max(settings.truncation, kMinSeparation);
@@ -249,14 +254,16 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
     std::size_t a, b;
     double need;
   };
+  // The best hypothesis against each other one: what decides whether the best stands. (Pairs of
+  // alternatives matter only once the best falls, and the next registration ranks them anew;
+  // counting them drew touches to where two implausible poses disagree.)
   std::vector<Pair> pairs;
-  for (std::size_t a = 0; a < nh; ++a)
-    for (std::size_t b = a + 1; b < nh; ++b) pairs.push_back({a, b, params.evidence});
+  for (std::size_t b = 1; b < nh; ++b) pairs.push_back({0, b, params.evidence});
   auto evidence = [&](const Candidate& c, const Pair& p) {
     const double s = std::abs(c.predicted[p.a] - c.predicted[p.b]);
     if (!(s > kMinSeparation)) return 0.0;
     const double capped = std::min(s, cap);
-    return capped * capped / sigma2;
+    return std::min(1.0, capped * capped / (9.0 * sigma2));
   };
   // The evidence a touch adds towards the pairs still open, and the largest separation it makes.
   auto discreteGain = [&](const Candidate& c, double* widest) {
@@ -304,7 +311,7 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
     if (nh > 1) {
       for (std::size_t i = 0; i < cands.size(); ++i)
         if (!used[i] && farFromChosen(cands[i], true)) gains[i] = discreteGain(cands[i], &widest[i]);
-      discrete = *std::max_element(gains.begin(), gains.end()) > 1.0;
+      discrete = *std::max_element(gains.begin(), gains.end()) > kMinEvidence;
     }
     if (!discrete)
       for (std::size_t i = 0; i < cands.size(); ++i)
@@ -317,7 +324,7 @@ std::vector<NextTouch> suggestTouches(const DistanceField& field, const ScoreTer
       if (open.empty()) break;
       pick = open[rng.index(open.size())];
     } else {
-      double best = discrete ? 1.0 : epsilon;
+      double best = discrete ? kMinEvidence : epsilon;
       for (std::size_t i = 0; i < cands.size(); ++i)
         if (gains[i] > best) {
           best = gains[i];

@@ -39,10 +39,9 @@ struct SuggestParams {
   double touchedRadius = 0.01;   // m: not within this of a recorded contact
   double spacing = 0.02;         // m: suggestions at least this far apart
   int candidates = 3000;         // model surface points considered (farthest-point sample)
-  // Evidence each pair of hypotheses needs before it counts as told apart: the sum over the
-  // suggested touches of (separation of their predicted contacts / the contacts' RMS residual)^2,
-  // each separation capped at the score's truncation. 9: three residuals' worth.
-  double evidence = 9.0;
+  // Decisive touches each pair (the best hypothesis and another) needs before it counts as told
+  // apart; a touch whose predicted contacts differ by s counts (s / 3 residuals)^2, at most 1.
+  double evidence = 5.0;
   // A line that misses the tool under a hypothesis predicts its contact this far along (m).
   double missDistance = 0.05;
   // Approaches no more than this far below horizontal (deg): sides and ends, never from below.

@@ -12,3 +12,6 @@ actuate_add_gtest(test_cli SOURCES CliTestSupport.cpp test_process.cpp test_regi
 # simulate --touches and --extend (issue 15).
 actuate_add_gtest(test_cli_simulate SOURCES CliTestSupport.cpp test_simulate_touches.cpp
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)
+# suggest and explore (issue 15).
+actuate_add_gtest(test_cli_suggest SOURCES CliTestSupport.cpp test_suggest_explore.cpp
+  LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)

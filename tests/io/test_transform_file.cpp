@@ -1,5 +1,5 @@
-// transform.json and the parameters JSON with the keys of issue 14: hypotheses, unconstrained
-// directions, confidence and the global search's parameters survive a write and a read; a file
+// transform.json and the parameters JSON with the keys of issues 14 and 15: hypotheses, unconstrained
+// directions, confidence, next touches and the global search and suggestion parameters survive a write and a read; a file
 // without them still reads; a bad value is refused with its key named.
 #include <gtest/gtest.h>
 
@@ -292,6 +292,115 @@ TEST(ParamsJson, BadGlobalSearchValuesAreRefusedWithTheKeyNamed) {
                          "params.json", p);
   EXPECT_EQ(p.registration.normalWeight, 0);
   EXPECT_EQ(p.registration.method, RegistrationParams::Method::FpcsIcp);
+}
+
+// Issue 15: where to touch next survives transform.json; a file without it reads as none; a bad
+// entry is refused naming it; the suggest parameters group round-trips and is validated.
+TEST(TransformFile, NextTouchesRoundTripAndABadEntryIsNamed) {
+  const fs::path dir = scratchFolder("next-touches");
+  TransformRecord written = analysedRecord();
+  NextTouch t;
+  t.modelPoint = {0.01, -0.02, 0.03};
+  t.modelNormal = Eigen::Vector3d(0.0, 0.6, 0.8);
+  t.robotPoint = {0.5, 0.1, 0.2};
+  t.robotApproach = Eigen::Vector3d(0.0, -0.8, -0.6);
+  t.array = "palm";
+  t.gain = 0.0123;
+  t.gainKind = "hypothesis_separation_m";
+  written.nextTouches = {t, t};
+  written.nextTouches[1].array = "f3";
+  written.nextTouches[1].gainKind = "min_eigenvalue";
+  written.suggestCount = 5;
+  writeTransformFile(written, dir / "transform.json");
+  const TransformRecord read = readTransformRecord(dir / "transform.json");
+  ASSERT_EQ(read.nextTouches.size(), 2u);
+  EXPECT_EQ(read.suggestCount, 5);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const NextTouch& a = read.nextTouches[i];
+    const NextTouch& b = written.nextTouches[i];
+    EXPECT_LT((a.modelPoint - b.modelPoint).norm(), 1e-15);
+    EXPECT_LT((a.modelNormal - b.modelNormal).norm(), 1e-15);
+    EXPECT_LT((a.robotPoint - b.robotPoint).norm(), 1e-15);
+    EXPECT_LT((a.robotApproach - b.robotApproach).norm(), 1e-15);
+    EXPECT_EQ(a.array, b.array);
+    EXPECT_EQ(a.gainKind, b.gainKind);
+    EXPECT_DOUBLE_EQ(a.gain, b.gain);
+  }
+
+  nlohmann::json j = nlohmann::json::parse(readText(dir / "transform.json"));
+  j.erase("next_touches");
+  j.erase("next_touches_count");
+  writeText(dir / "old.json", j.dump());
+  const TransformRecord old = readTransformRecord(dir / "old.json");
+  EXPECT_TRUE(old.nextTouches.empty());
+  EXPECT_EQ(old.suggestCount, -1);
+
+  j = nlohmann::json::parse(readText(dir / "transform.json"));
+  j["next_touches"][1].erase("robot_approach");
+  writeText(dir / "bad.json", j.dump());
+  try {
+    readTransformRecord(dir / "bad.json");
+    ADD_FAILURE() << "a touch without its approach was accepted";
+  } catch (const FileError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.json"), std::string::npos) << what;
+    EXPECT_NE(what.find("next_touches[1]"), std::string::npos) << what;
+    EXPECT_NE(what.find("robot_approach"), std::string::npos) << what;
+  }
+  j = nlohmann::json::parse(readText(dir / "transform.json"));
+  j["next_touches_count"] = -2;
+  writeText(dir / "count.json", j.dump());
+  EXPECT_THROW(readTransformRecord(dir / "count.json"), FileError);
+}
+
+TEST(ParamsJson, SuggestGroupRoundTripsAndBadValuesAreNamed) {
+  PipelineParams p;
+  p.suggest.count = 7;
+  p.suggest.standoff = 0.08;
+  p.suggest.clearance = 0.004;
+  p.suggest.tableClearance = 0.015;
+  p.suggest.touchedRadius = 0.012;
+  p.suggest.spacing = 0.03;
+  p.suggest.candidates = 1234;
+  p.suggest.missDistance = 0.04;
+  p.suggest.maxBelowHorizontalDeg = 20;
+  p.suggest.evidence = 3.5;
+  PipelineParams read;
+  pipelineParamsFromJson(pipelineParamsToJson(p), "test", read);
+  EXPECT_EQ(read.suggest.count, 7);
+  EXPECT_DOUBLE_EQ(read.suggest.standoff, 0.08);
+  EXPECT_DOUBLE_EQ(read.suggest.clearance, 0.004);
+  EXPECT_DOUBLE_EQ(read.suggest.tableClearance, 0.015);
+  EXPECT_DOUBLE_EQ(read.suggest.touchedRadius, 0.012);
+  EXPECT_DOUBLE_EQ(read.suggest.spacing, 0.03);
+  EXPECT_EQ(read.suggest.candidates, 1234);
+  EXPECT_DOUBLE_EQ(read.suggest.missDistance, 0.04);
+  EXPECT_DOUBLE_EQ(read.suggest.maxBelowHorizontalDeg, 20);
+  EXPECT_DOUBLE_EQ(read.suggest.evidence, 3.5);
+  // A file with only the group is a grouped file (not a bare detection object).
+  PipelineParams only;
+  pipelineParamsFromJson(R"({"suggest": {"count": 2}})", "params.json", only);
+  EXPECT_EQ(only.suggest.count, 2);
+
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"suggest": {"count": -1}})", "suggest.count"},
+      {R"({"suggest": {"count": 1.5}})", "suggest.count"},
+      {R"({"suggest": {"standoff": 0}})", "suggest.standoff"},
+      {R"({"suggest": {"clearance": -0.001}})", "suggest.clearance"},
+      {R"({"suggest": {"candidates": 0}})", "suggest.candidates"},
+      {R"({"suggest": {"evidence": 0}})", "suggest.evidence"},
+      {R"({"suggest": {"max_below_horizontal_deg": 95}})", "suggest.max_below_horizontal_deg"},
+      {R"({"suggest": {"spacingg": 0.02}})", "suggest.spacingg"},
+  };
+  for (const auto& [text, key] : cases) {
+    PipelineParams q;
+    try {
+      pipelineParamsFromJson(text, "params.json", q);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << text << ": " << e.what();
+    }
+  }
 }
 
 }  // namespace actuate::test
