@@ -386,8 +386,8 @@ TEST(NextTouches, ACylindersRollIsSettledOnItsKeysSideFaces) {
 // An asymmetric bar (a block on one end of its top) and the same bar turned 180 degrees about the
 // vertical both fit contacts on the middle of the top. The first suggestion is where the two
 // predict the contact more than 1 cm apart: checked by casting its approach line, under each
-// hypothesis, on the exact boxes. With that pair settled, the next suggestions return to the
-// information matrix.
+// hypothesis, on the exact boxes. The pair needs `evidence` decisive touches; once it has them,
+// the next suggestions return to the information matrix.
 TEST(NextTouches, TwoDiscreteHypothesesAreToldApartFirst) {
   const std::vector<Box> boxes = {{{-0.1, -0.03, 0.0}, {0.1, 0.03, 0.04}}, {{0.05, -0.03, 0.03}, {0.1, 0.03, 0.06}}};
   const DistanceField field = DistanceField::build(unionOfBoxes(boxes));
@@ -424,7 +424,18 @@ TEST(NextTouches, TwoDiscreteHypothesesAreToldApartFirst) {
   EXPECT_GT(std::abs(predicted[1] - predicted[0]), 0.01);
   // The reported separation is the exact one, within the field's resolution.
   EXPECT_NEAR(first.gain, std::abs(predicted[1] - predicted[0]), 0.004);
-  for (std::size_t i = 1; i < touches.size(); ++i) EXPECT_EQ(touches[i].gainKind, "min_eigenvalue") << i;
+  // The pair needs p.evidence (5) decisive touches: the three asked for all tell it apart.
+  ASSERT_EQ(touches.size(), 3u);
+  for (std::size_t i = 1; i < touches.size(); ++i) {
+    EXPECT_EQ(touches[i].gainKind, "hypothesis_separation_m") << i;
+    EXPECT_GT(touches[i].gain, 0.01) << i;
+  }
+  // Settled by one decisive touch, the next ones return to the information matrix.
+  p.evidence = 1.0;
+  const auto once = suggestTouches(field, terms, s, resultAt({t0, t1}), kArrays, p);
+  ASSERT_EQ(once.size(), 3u);
+  EXPECT_EQ(once.front().gainKind, "hypothesis_separation_m");
+  for (std::size_t i = 1; i < once.size(); ++i) EXPECT_EQ(once[i].gainKind, "min_eigenvalue") << i;
 }
 
 // A C-shaped tool (a base, a post at x = 0 and an arm over the base, a slot 4 cm high between
