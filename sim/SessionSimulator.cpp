@@ -539,12 +539,50 @@ class Simulation {
     robotFromModel_.translation() = Eigen::Vector3d(x, y, params_.tableHeight);
   }
 
-  void planTrials(std::uint64_t candidateSeed, std::uint64_t seed) {
-    const GraspPlanner planner(tool_, params_, layouts_, candidateSeed);
-    Random rng(seed);
+  // Each array's pressure profile for a trial; returns the longest release of a touching array.
+  double drawPressures(TrialPlan& trial, Random& rng) const {
+    double longestRelease = 0;
+    for (int a = 0; a < kArrayCount; ++a) {
+      ArrayPlan& ap = trial.grasp.arrays[static_cast<std::size_t>(a)];
+      ap.amplitude = rng.uniform(params_.contactAmplitudeMin, params_.contactAmplitudeMax);
+      ap.gain = rng.uniform(params_.actuationGainMin, params_.actuationGainMax);
+      ap.rise = rng.uniform(params_.contactRiseMin, params_.contactRiseMax);
+      ap.release = rng.uniform(params_.releaseMin, params_.releaseMax);
+      ap.radius = a == kPalm ? params_.palmContactRadius : params_.fingerContactRadius;
+      if (ap.touching) longestRelease = std::max(longestRelease, ap.release);
+    }
+    return longestRelease;
+  }
+
+  // The trial's forward-kinematics bias, AR(1) from the trial before (drawn afresh for the
+  // first) so that it drifts slowly, its pivot and each finger's own offset; then the trial
+  // joins the plan.
+  void addWithBias(TrialPlan& trial, Random& rng) {
     const double rho = params_.fkBiasCorrelation, innovation = std::sqrt(1.0 - rho * rho);
     const double positionSigma = params_.fkPositionSigma;
     const double rotationSigma = radians(params_.fkRotationSigmaDeg);
+    if (trials_.empty()) {
+      trial.biasTranslation = gaussianVector(rng, positionSigma);
+      trial.biasRotation = gaussianVector(rng, rotationSigma);
+    } else {
+      const TrialPlan& previous = trials_.back();
+      trial.biasTranslation =
+          rho * previous.biasTranslation + innovation * gaussianVector(rng, positionSigma);
+      trial.biasRotation =
+          rho * previous.biasRotation + innovation * gaussianVector(rng, rotationSigma);
+    }
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& ap : trial.grasp.arrays) centre += ap.contactPose.translation();
+    trial.pivot = robotFromModel_ * (centre / kArrayCount);
+    for (int a = 0; a < kArrayCount; ++a)
+      trial.fingerBias[static_cast<std::size_t>(a)] =
+          a == kPalm ? Eigen::Vector3d::Zero() : gaussianVector(rng, params_.fkFingerSigma);
+    trials_.push_back(trial);
+  }
+
+  void planTrials(std::uint64_t candidateSeed, std::uint64_t seed) {
+    const GraspPlanner planner(tool_, params_, layouts_, candidateSeed);
+    Random rng(seed);
     double t = params_.startQuiet;
     for (int i = 0; i < params_.trials; ++i) {
       TrialPlan trial;
@@ -563,16 +601,7 @@ class Simulation {
       trial.tremorHz = rng.uniform(6.0, 10.0);
 
       trial.grasp = planner.plan(trial.approach, rng);
-      double longestRelease = 0;
-      for (int a = 0; a < kArrayCount; ++a) {
-        ArrayPlan& ap = trial.grasp.arrays[static_cast<std::size_t>(a)];
-        ap.amplitude = rng.uniform(params_.contactAmplitudeMin, params_.contactAmplitudeMax);
-        ap.gain = rng.uniform(params_.actuationGainMin, params_.actuationGainMax);
-        ap.rise = rng.uniform(params_.contactRiseMin, params_.contactRiseMax);
-        ap.release = rng.uniform(params_.releaseMin, params_.releaseMax);
-        ap.radius = a == kPalm ? params_.palmContactRadius : params_.fingerContactRadius;
-        if (ap.touching) longestRelease = std::max(longestRelease, ap.release);
-      }
+      const double longestRelease = drawPressures(trial, rng);
       trial.actuated = decideActuation(tool_, params_, trial.grasp, rng);
       trial.actuationTime =
           s.actuateStart + rng.uniform(params_.toolOnsetMin, params_.toolOnsetMax);
@@ -586,24 +615,7 @@ class Simulation {
                : trial.retractEnd + rng.uniform(params_.transitMin, params_.transitMax);
       t = trial.transitEnd + rng.uniform(params_.restMin, params_.restMax);
 
-      // Forward-kinematics bias: AR(1) from trial to trial, so that it drifts slowly.
-      if (i == 0) {
-        trial.biasTranslation = gaussianVector(rng, positionSigma);
-        trial.biasRotation = gaussianVector(rng, rotationSigma);
-      } else {
-        const TrialPlan& previous = trials_.back();
-        trial.biasTranslation =
-            rho * previous.biasTranslation + innovation * gaussianVector(rng, positionSigma);
-        trial.biasRotation =
-            rho * previous.biasRotation + innovation * gaussianVector(rng, rotationSigma);
-      }
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      for (const auto& ap : trial.grasp.arrays) centre += ap.contactPose.translation();
-      trial.pivot = robotFromModel_ * (centre / kArrayCount);
-      for (int a = 0; a < kArrayCount; ++a)
-        trial.fingerBias[static_cast<std::size_t>(a)] =
-            a == kPalm ? Eigen::Vector3d::Zero() : gaussianVector(rng, params_.fkFingerSigma);
-      trials_.push_back(trial);
+      addWithBias(trial, rng);
     }
     recordingEnd_ = trials_.back().retractEnd + params_.endQuiet;
     baseRecordingEnd_ = recordingEnd_;
@@ -617,9 +629,6 @@ class Simulation {
     if (params_.probes.empty()) return;
     constexpr double kProbeReach = 0.05, kProbeOvershoot = 0.03, kTrailBehind = 0.06;
     Random rng(seed);
-    const double rho = params_.fkBiasCorrelation, innovation = std::sqrt(1.0 - rho * rho);
-    const double positionSigma = params_.fkPositionSigma;
-    const double rotationSigma = radians(params_.fkRotationSigmaDeg);
     const Eigen::Isometry3d modelFromRobot = robotFromModel_.inverse();
     const Eigen::Vector3d upInModel = modelFromRobot.linear() * Eigen::Vector3d::UnitZ();
     // The last random trial now moves on to the first probe.
@@ -675,16 +684,7 @@ class Simulation {
         other.contactPoint = other.contactPose.translation();
       }
 
-      double longestRelease = 0;
-      for (int a = 0; a < kArrayCount; ++a) {
-        ArrayPlan& p = trial.grasp.arrays[static_cast<std::size_t>(a)];
-        p.amplitude = rng.uniform(params_.contactAmplitudeMin, params_.contactAmplitudeMax);
-        p.gain = rng.uniform(params_.actuationGainMin, params_.actuationGainMax);
-        p.rise = rng.uniform(params_.contactRiseMin, params_.contactRiseMax);
-        p.release = rng.uniform(params_.releaseMin, params_.releaseMax);
-        p.radius = a == kPalm ? params_.palmContactRadius : params_.fingerContactRadius;
-        if (p.touching) longestRelease = std::max(longestRelease, p.release);
-      }
+      const double longestRelease = drawPressures(trial, rng);
       // The tool's own rule, for the actuation array's true contact: only when it touches.
       const bool rule = decideActuation(tool_, params_, trial.grasp, rng);
       trial.actuated = trial.grasp.arrays[static_cast<std::size_t>(actuating)].touching && rule;
@@ -698,18 +698,7 @@ class Simulation {
       trial.transitEnd = last ? trial.retractEnd : trial.retractEnd + transit;
       t = trial.transitEnd + rng.uniform(params_.restMin, params_.restMax);
 
-      const TrialPlan& previous = trials_.back();
-      trial.biasTranslation =
-          rho * previous.biasTranslation + innovation * gaussianVector(rng, positionSigma);
-      trial.biasRotation =
-          rho * previous.biasRotation + innovation * gaussianVector(rng, rotationSigma);
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      for (const auto& p : trial.grasp.arrays) centre += p.contactPose.translation();
-      trial.pivot = robotFromModel_ * (centre / kArrayCount);
-      for (int a = 0; a < kArrayCount; ++a)
-        trial.fingerBias[static_cast<std::size_t>(a)] =
-            a == kPalm ? Eigen::Vector3d::Zero() : gaussianVector(rng, params_.fkFingerSigma);
-      trials_.push_back(trial);
+      addWithBias(trial, rng);
     }
     recordingEnd_ = trials_.back().retractEnd + params_.endQuiet;
   }
