@@ -267,6 +267,16 @@ std::string madeBy(const ManualSeed& seed, const RegistrationResult& result) {
   return "registration";
 }
 
+std::string describeTouch(const NextTouch& t) {
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%s at (%.4f, %.4f, %.4f) m (robot), approach (%.2f, %.2f, %.2f), gain %.3g (%s)",
+                t.array.c_str(), t.robotPoint.x(), t.robotPoint.y(), t.robotPoint.z(),
+                t.robotApproach.x(), t.robotApproach.y(), t.robotApproach.z(), t.gain,
+                t.gainKind.c_str());
+  return line;
+}
+
 void printRegistration(const TransformRecord& record, std::ostream& out) {
   const RegistrationResult& r = record.result;
   const std::string& from = record.initialFrom;
@@ -298,16 +308,8 @@ void printRegistration(const TransformRecord& record, std::ostream& out) {
                     rotation ? " through the axis point" : "", range.c_str());
       out << line;
     }
-    for (std::size_t i = 0; i < record.nextTouches.size(); ++i) {
-      const NextTouch& t = record.nextTouches[i];
-      std::snprintf(line, sizeof line,
-                    "  next touch %zu: %s at (%.4f, %.4f, %.4f) m (robot), approach (%.2f, %.2f, "
-                    "%.2f), gain %.3g (%s)\n",
-                    i + 1, t.array.c_str(), t.robotPoint.x(), t.robotPoint.y(), t.robotPoint.z(),
-                    t.robotApproach.x(), t.robotApproach.y(), t.robotApproach.z(), t.gain,
-                    t.gainKind.c_str());
-      out << line;
-    }
+    for (std::size_t i = 0; i < record.nextTouches.size(); ++i)
+      out << "  next touch " << i + 1 << ": " << describeTouch(record.nextTouches[i]) << "\n";
   };
   if (stored) {
     std::snprintf(line, sizeof line, "  fitness %.3g m^2, inlier RMSE %.2f mm, inliers %.1f%%\n",

@@ -64,6 +64,8 @@ std::string initialFrom(const ManualSeed& seed, const RegistrationParams& params
 std::string madeBy(const ManualSeed& seed, const RegistrationResult& result);
 
 struct TransformRecord;
+// One suggested touch on one line: array, robot-frame point and approach, gain.
+std::string describeTouch(const NextTouch& touch);
 // The registration's report for the terminal, a few aligned lines: what ran, and its figures.
 void printRegistration(const TransformRecord& record, std::ostream& out);
 

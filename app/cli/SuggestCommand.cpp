@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/CliCommands.h"
+#include "app/cli/RegistrationOptions.h"
 #include "io/JsonDetail.h"
 #include "io/ModelIO.h"
 #include "io/ParamsJson.h"
@@ -102,17 +103,8 @@ void run(const SuggestOptions& opt) {
     if (ec) throw FileError(out.parent_path().string(), 0, "", "cannot create the folder: " + ec.message());
   }
   writeTouchesFile(out, touches);
-  char line[256];
-  for (std::size_t i = 0; i < touches.size(); ++i) {
-    const NextTouch& t = touches[i];
-    std::snprintf(line, sizeof line,
-                  "touch %zu      %s at (%.4f, %.4f, %.4f) m robot, approach (%.2f, %.2f, %.2f), "
-                  "gain %.3g %s\n",
-                  i + 1, t.array.c_str(), t.robotPoint.x(), t.robotPoint.y(), t.robotPoint.z(),
-                  t.robotApproach.x(), t.robotApproach.y(), t.robotApproach.z(), t.gain,
-                  t.gainKind.c_str());
-    std::cout << line;
-  }
+  for (std::size_t i = 0; i < touches.size(); ++i)
+    std::cout << "touch " << i + 1 << "      " << describeTouch(touches[i]) << "\n";
   std::cout << "written      " << out.string() << " (" << touches.size() << " touches)\n";
 }
 
