@@ -581,10 +581,11 @@ GroundTruth readGroundTruth(const fs::path& file) {
     const Json& seed = json.require(*sim, "simulator", "seed");
     if (!seed.is_number_unsigned()) json.fail("simulator.seed", "expected a non-negative integer");
     r.seed = seed.get<std::uint64_t>();
-    const long long trials = json.integer(json.require(*sim, "simulator", "trials"), "simulator.trials");
-    if (trials < 1 || trials > std::numeric_limits<int>::max())
+    const long long randomTrials =
+        json.integer(json.require(*sim, "simulator", "trials"), "simulator.trials");
+    if (randomTrials < 1 || randomTrials > std::numeric_limits<int>::max())
       json.fail("simulator.trials", "must be a positive number of trials");
-    r.trials = static_cast<int>(trials);
+    r.trials = static_cast<int>(randomTrials);
     r.object = json.string(json.require(*sim, "simulator", "object"), "simulator.object");
     if (const Json* m = optionalKey(*sim, "model"); m && !m->is_null())
       r.model = json.string(*m, "simulator.model");
