@@ -539,6 +539,20 @@ class Simulation {
     robotFromModel_.translation() = Eigen::Vector3d(x, y, params_.tableHeight);
   }
 
+  // A trial's stage times from `t` on (localization with its touch, then actuation).
+  void drawStages(TrialPlan& trial, int index, double t, Random& rng) const {
+    Trial& s = trial.stages;
+    s.index = index;
+    s.localizeStart = t;
+    const double localize = rng.uniform(params_.localizeMin, params_.localizeMax);
+    trial.touchTime = t + localize * rng.uniform(params_.touchFractionMin, params_.touchFractionMax);
+    s.localizeEnd = t + localize;
+    s.actuateStart =
+        s.localizeEnd +
+        (rng.chance(params_.stageGapChance) ? rng.uniform(0.0, params_.stageGapMax) : 0.0);
+    s.actuateEnd = s.actuateStart + rng.uniform(params_.actuateMin, params_.actuateMax);
+  }
+
   // Each array's pressure profile for a trial; returns the longest release of a touching array.
   double drawPressures(TrialPlan& trial, Random& rng) const {
     double longestRelease = 0;
@@ -587,16 +601,7 @@ class Simulation {
     for (int i = 0; i < params_.trials; ++i) {
       TrialPlan trial;
       Trial& s = trial.stages;
-      s.index = i;
-      s.localizeStart = t;
-      const double localize = rng.uniform(params_.localizeMin, params_.localizeMax);
-      trial.touchTime =
-          t + localize * rng.uniform(params_.touchFractionMin, params_.touchFractionMax);
-      s.localizeEnd = t + localize;
-      s.actuateStart =
-          s.localizeEnd +
-          (rng.chance(params_.stageGapChance) ? rng.uniform(0.0, params_.stageGapMax) : 0.0);
-      s.actuateEnd = s.actuateStart + rng.uniform(params_.actuateMin, params_.actuateMax);
+      drawStages(trial, i, t, rng);
       trial.approach = rng.uniform(params_.approachMin, params_.approachMax);
       trial.tremorHz = rng.uniform(6.0, 10.0);
 
@@ -642,16 +647,7 @@ class Simulation {
           std::find(kArrayNames.begin(), kArrayNames.end(), probe.array) - kArrayNames.begin());
       TrialPlan trial;
       Trial& s = trial.stages;
-      s.index = params_.trials + static_cast<int>(j);
-      s.localizeStart = t;
-      const double localize = rng.uniform(params_.localizeMin, params_.localizeMax);
-      trial.touchTime =
-          t + localize * rng.uniform(params_.touchFractionMin, params_.touchFractionMax);
-      s.localizeEnd = t + localize;
-      s.actuateStart =
-          s.localizeEnd +
-          (rng.chance(params_.stageGapChance) ? rng.uniform(0.0, params_.stageGapMax) : 0.0);
-      s.actuateEnd = s.actuateStart + rng.uniform(params_.actuateMin, params_.actuateMax);
+      drawStages(trial, params_.trials + static_cast<int>(j), t, rng);
       const double standoff = rng.uniform(params_.approachMin, params_.approachMax);
       trial.tremorHz = rng.uniform(6.0, 10.0);
 
