@@ -8,6 +8,7 @@
 // directions, the errors against ground_truth.json and the touches suggested next.
 // DIR/explore.json sums the rounds up.
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,7 +20,6 @@
 #include "io/ModelIO.h"
 #include "io/ResultWriter.h"
 #include "io/SessionReader.h"
-#include "io/TouchesFile.h"
 #include "io/TransformFile.h"
 #include "model/Error.h"
 #include "model/RegistrationEvaluation.h"
@@ -39,26 +39,11 @@ struct ExploreOptions {
   ProcessOptions process;  // its detection and registration flags are explore's
 };
 
-Json vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
-
-Json roundJson(int round, const Session& session, const TransformRecord& record,
+// The round's summary; the hypotheses, unconstrained directions and next touches as the
+// round's transform.json (`stored`) writes them.
+Json roundJson(int round, const Session& session, const TransformRecord& record, const Json& stored,
                const RegistrationEvaluation& e, int probes) {
   const RegistrationResult& r = record.result;
-  Json hyps = Json::array();
-  for (const auto& h : r.hypotheses) {
-    Json m = Json::array();
-    for (int i = 0; i < 4; ++i) m.push_back({h.transform(i, 0), h.transform(i, 1), h.transform(i, 2), h.transform(i, 3)});
-    hyps.push_back({{"matrix", m}, {"cost", h.cost}, {"objective", h.objective},
-                    {"inlier_fraction", h.inlierFraction}});
-  }
-  Json free = Json::array();
-  for (const auto& u : r.unconstrained) {
-    Json d = {{"type", u.type == UnconstrainedDirection::Type::Rotation ? "rotation" : "translation"},
-              {"axis", vec(u.axis)}};
-    if (u.type == UnconstrainedDirection::Type::Rotation) d["point"] = vec(u.point);
-    d["range"] = u.range ? Json(*u.range) : Json(nullptr);
-    free.push_back(d);
-  }
   return {{"round", round},
           {"trials", session.trials.size()},
           {"probe_trials", probes},
@@ -70,9 +55,9 @@ Json roundJson(int round, const Session& session, const TransformRecord& record,
           {"functional_point_moved_m", e.functionalPointMoved},
           {"truth_among_hypotheses", e.truthAmongHypotheses},
           {"along_unconstrained", e.unconstrained.along},
-          {"hypotheses", hyps},
-          {"unconstrained", free},
-          {"next_touches", touchesToJson(record.nextTouches)}};
+          {"hypotheses", stored.at("hypotheses")},
+          {"unconstrained", stored.at("unconstrained")},
+          {"next_touches", stored.at("next_touches")}};
 }
 
 void run(ExploreOptions& opt) {
@@ -135,12 +120,14 @@ void run(ExploreOptions& opt) {
 #endif
     std::cout << "round " << round << ": " << sessionDir.string() << "\n";
     runProcess(p);
-    const TransformRecord record = readTransformRecord(roundDir / "result" / "transform.json");
+    const fs::path transformFile = roundDir / "result" / "transform.json";
+    const TransformRecord record = readTransformRecord(transformFile);
+    const Json stored = Json::parse(std::ifstream(transformFile));
     const Session session = readSession(sessionDir);
     const GroundTruth& gt = session.groundTruth ? *session.groundTruth : truth;
     const RegistrationEvaluation e =
         evaluateRegistration(record.result, gt.modelFromRobot, model.cloud, gt.functionalPoint);
-    const Json rj = roundJson(round, session, record, e, static_cast<int>(setup.params.probes.size()));
+    const Json rj = roundJson(round, session, record, stored, e, static_cast<int>(setup.params.probes.size()));
     writeJsonFile(rj.dump(2), roundDir / "round.json");
     rounds.push_back({{"round", round}, {"trials", session.trials.size()},
                       {"confident", record.result.confident}, {"right", e.right},
