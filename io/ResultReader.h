@@ -20,6 +20,10 @@ struct DensityCloud {
   std::vector<double> F;                // NaN where there was too little evidence
   std::vector<int> nPlus, nMinus;
   std::vector<Eigen::Vector3d> normals;  // empty when the file has none
+  // evidence (n+ + n-) and F_spread (F's range over the hypotheses, NaN: undefined); empty when
+  // the file lacks the property (results written before issue 16).
+  std::vector<int> evidence;
+  std::vector<double> spread;
 };
 
 // An event cloud PLY (T.ply, A_plus.ply, A_minus.ply: x y z, and trial and array when present).

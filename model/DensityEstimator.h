@@ -38,6 +38,9 @@ struct DensityResult {
   std::vector<std::uint32_t> nPlus, nMinus;
   std::size_t withEvidence = 0;   // points whose F is defined
   DensityPeak peak;
+  // Per model point, how much F changes over the registration's hypotheses (densitySpread);
+  // empty when it was not computed (no registration analysed).
+  std::vector<float> spread;
 };
 
 // Equals estimateDensityBruteForce exactly (counts, F and peak), in time that follows the
@@ -62,5 +65,15 @@ DensityResult estimateDensityBruteForce(const std::vector<Eigen::Vector3d>& mode
                                         const std::vector<Eigen::Vector3d>& positives,
                                         const std::vector<Eigen::Vector3d>& negatives,
                                         const DensityParams& params);
+
+// The range of F over registration hypotheses: per model point, max - min of F among the
+// hypotheses under which F is defined there (0 with one such hypothesis; NaN with none). The
+// events are in the robot frame; `transforms` (robot -> model, best first) place them. One
+// transform gives 0 wherever F is defined. Throws as estimateDensity does, and for no transforms.
+std::vector<float> densitySpread(const std::vector<Eigen::Vector3d>& modelPoints,
+                                 const std::vector<Eigen::Vector3d>& positivesRobot,
+                                 const std::vector<Eigen::Vector3d>& negativesRobot,
+                                 const std::vector<Eigen::Matrix4d>& transforms,
+                                 const DensityParams& params);
 
 }  // namespace actuate

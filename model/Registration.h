@@ -100,6 +100,11 @@ struct RegistrationParams {
   double maxCorrectionTranslation = 0.0;  // m
   double maxCorrectionRotationDeg = 0.0;
   // Inliers for the report: C points within this distance of P after alignment.
+  // Pairs as constraints of a seeded refinement (RegistrationInput::pairs): each pair's residual
+  // counts as (residual / pairSigma)^2 against the contacts' cost, and the result may leave no
+  // pair more than max(pairTolerance, 2 x its residual at the seed) off.
+  double pairSigma = 0.003;      // m
+  double pairTolerance = 0.005;  // m
   double inlierDistance = 0.01;  // m
   std::uint64_t seed = 1;        // SAC-IA's random draws: same seed, same result
 };
@@ -155,6 +160,10 @@ struct RegistrationResult {
   bool correctionRefused = false;
   double seconds = 0;
   std::string message;        // what happened, for the user
+  // With pairs (RegistrationInput::pairs): |T * source - target| per pair under `transform`, and
+  // whether the refinement was refused for moving a pair too far (transform is then the seed).
+  std::vector<double> pairResiduals;
+  bool pairsRefused = false;
   // --- Every method: one scorer (the distance field), so that results compare ---
   double cost = 0;    // of `transform`: mean truncated squared point-to-surface distance, m^2
   double noise = 0;   // objective rise that counts as significant (2 standard errors), m^2
@@ -171,9 +180,20 @@ struct RegistrationResult {
 // What a session offers registration beyond the contact points: `contacts.normals` (robot frame,
 // the object's outward surface normal at each contact, i.e. the array's -z; a zero vector where
 // unknown; empty when none) and points the arrays passed through before touching.
+// A point of the source cloud and the matching point of the target.
+struct PointPair {
+  Eigen::Vector3d source, target;
+};
+
 struct RegistrationInput {
   PointCloud contacts;
   std::vector<Eigen::Vector3d> freeSpace;
+  // Point pairs the user placed (source: robot frame, target: model frame). A seeded align()
+  // (ICP from the pairs' fit or the current transform) keeps them as constraints: a weighted
+  // term of the refinement (RegistrationParams::pairSigma), and a refinement that leaves a pair
+  // farther off than RegistrationParams::pairTolerance allows is refused (the seed is returned,
+  // with a message naming the pair). Unseeded registration ignores them.
+  std::vector<PointPair> pairs;
 };
 
 // Registration against one target, whose normals, thinning, features and search tree are
@@ -228,11 +248,6 @@ class Registration {
  private:
   struct Internals;
   std::unique_ptr<Internals> d_;
-};
-
-// A point of the source cloud and the matching point of the target.
-struct PointPair {
-  Eigen::Vector3d source, target;
 };
 
 struct PairFit {

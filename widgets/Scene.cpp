@@ -99,7 +99,8 @@ const std::vector<SceneLayer>& allLayers() {
   static const std::vector<SceneLayer> all = {
       SceneLayer::Model,      SceneLayer::Surface, SceneLayer::T,
       SceneLayer::APlus,      SceneLayer::AMinus,  SceneLayer::Functional,
-      SceneLayer::Peak,       SceneLayer::Pairs,      SceneLayer::ScalarBar, SceneLayer::Axes, SceneLayer::Legend};
+      SceneLayer::Peak,       SceneLayer::Pairs,      SceneLayer::ScalarBar, SceneLayer::Axes, SceneLayer::Legend,
+      SceneLayer::Unconstrained, SceneLayer::NextTouches, SceneLayer::Hypotheses};
   return all;
 }
 
@@ -116,6 +117,9 @@ const char* layerName(SceneLayer layer) {
     case SceneLayer::ScalarBar: return "scalarbar";
     case SceneLayer::Axes: return "axes";
     case SceneLayer::Legend: return "legend";
+    case SceneLayer::Unconstrained: return "unconstrained";
+    case SceneLayer::NextTouches: return "next-touches";
+    case SceneLayer::Hypotheses: return "hypotheses";
   }
   return "?";
 }
@@ -505,7 +509,7 @@ struct Scene::Internals {
     if (scalarBar) {
       // A colour scale with nothing coloured by it would mislead.
       scalarBar->SetVisibility(density && model && s.layers.count(SceneLayer::ScalarBar) > 0);
-      scalarBar->SetTitle(s.scalarBarTitle.c_str());
+      scalarBar->SetTitle(s.scalarBarTitle.empty() ? "P(actuation)" : s.scalarBarTitle.c_str());
     }
     if (model) model->GetProperty()->SetPointSize(static_cast<float>(s.pointSize));
     for (vtkActor* a : {t.Get(), aPlus.Get(), aMinus.Get()})

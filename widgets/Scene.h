@@ -17,16 +17,22 @@
 
 #include "model/Camera.h"
 #include "model/Mesh.h"
+#include "model/NextTouches.h"
 #include "model/Registration.h"
 
 class vtkRenderer;
 
 namespace actuate {
 
-enum class SceneLayer { Model, Surface, T, APlus, AMinus, Functional, Peak, Pairs, ScalarBar, Axes, Legend };
+enum class SceneLayer {
+  Model, Surface, T, APlus, AMinus, Functional, Peak, Pairs, ScalarBar, Axes, Legend,
+  Unconstrained,  // an arrow per free translation, an arc about the axis per free rotation, labelled with the range
+  NextTouches,    // numbered markers on the model with the approach direction
+  Hypotheses      // the other hypotheses' event clouds, faint
+};
 
 // "model", "surface", "T", "A+", "A-", "functional", "peak", "pairs", "scalarbar", "axes",
-// "legend".
+// "legend", "unconstrained", "next-touches", "hypotheses".
 const char* layerName(SceneLayer layer);
 const std::vector<SceneLayer>& allLayers();
 // A comma-separated list of names (case-insensitive; "all" for every layer). Throws Error naming
@@ -44,7 +50,20 @@ struct SceneContent {
   double functionalRadius = 0;             // the marker's radius; 0: sized from the model
   std::optional<Eigen::Vector3d> peak;     // the pipeline's estimate of it (DensityPeak)
   std::vector<PointPair> pairs;            // source and target both in the model frame
+  // What registration is unsure of (issue 16), all in the model frame.
+  std::vector<UnconstrainedDirection> unconstrained;
+  std::vector<NextTouch> nextTouches;      // modelPoint, modelNormal; numbered 1.. in this order
+  // The event cloud C as each hypothesis other than the best places it (hypotheses[1..]).
+  std::vector<std::vector<Eigen::Vector3d>> hypothesisEvents;
+  // Per model point, for the other colourings; empty: not known (that colouring shows nothing).
+  std::vector<float> evidence;             // n+ + n- within d
+  std::vector<float> spread;               // max - min of F over the hypotheses; NaN: undefined
 };
+
+// What colours the model points: F, the evidence n+ + n-, or the spread of F over hypotheses.
+enum class ColorBy { F, Evidence, Spread };
+const char* toString(ColorBy c);          // "F", "evidence", "spread"
+ColorBy colorByFromString(const std::string& s);  // case-insensitive; throws Error naming the choices
 
 enum class SceneBackground { Dark, Light, White };
 
@@ -54,7 +73,9 @@ struct SceneStyle {
   double eventPointSize = 9.0;             // T, A+, A-, pixels
   double surfaceOpacity = 0.35;
   std::set<SceneLayer> layers = defaultLayers();
-  std::string scalarBarTitle = "P(actuation)";
+  ColorBy colorBy = ColorBy::F;
+  // Empty: named after colorBy ("P(actuation)", "evidence n+ + n-", "F range over hypotheses").
+  std::string scalarBarTitle;
   // F values mapped to the ends of the colour map. Unset: 0 to the largest F rounded up to a
   // tenth, so that a session whose F peaks at 0.4 still shows its hot region; the scalar bar
   // always labels the range in use. {0, 1} shows F as an absolute probability.
@@ -81,6 +102,13 @@ class Scene {
   // A new density for the same model (a new d, or the events moved): recolours the points and
   // moves the peak marker without rebuilding the rest. Throws Error when F's size differs.
   void setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak);
+  // The same with the evidence and spread colourings (SceneContent::evidence, spread).
+  void setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak,
+                  std::vector<float> evidence, std::vector<float> spread);
+  // New unconstrained directions, next touches and hypothesis clouds: rebuilds only their actors.
+  void setUncertainty(std::vector<UnconstrainedDirection> unconstrained,
+                      std::vector<NextTouch> nextTouches,
+                      std::vector<std::vector<Eigen::Vector3d>> hypothesisEvents);
   // Colours, sizes and visibility; cheap (no geometry is rebuilt unless the colour map changed).
   void setStyle(const SceneStyle& style);
   const SceneContent& content() const;
