@@ -127,6 +127,8 @@ void registrationFromJson(const Json& j, const std::string& path, const std::str
              "seed_spread_deg",
              "max_correction_translation",
              "max_correction_rotation_deg",
+             "pair_sigma",
+             "pair_tolerance",
              "inlier_distance",
              "seed"},
             path, source);
@@ -179,6 +181,8 @@ void registrationFromJson(const Json& j, const std::string& path, const std::str
   take(j, "seed_spread_deg", path, source, p.seedSpreadDeg);
   take(j, "max_correction_translation", path, source, p.maxCorrectionTranslation);
   take(j, "max_correction_rotation_deg", path, source, p.maxCorrectionRotationDeg);
+  take(j, "pair_sigma", path, source, p.pairSigma);
+  take(j, "pair_tolerance", path, source, p.pairTolerance);
   take(j, "inlier_distance", path, source, p.inlierDistance);
   take(j, "seed", path, source, p.seed);
   auto positive = [&](double v, const char* key) {
@@ -220,6 +224,8 @@ void registrationFromJson(const Json& j, const std::string& path, const std::str
   nonNegative(p.icpFitnessEpsilon, "icp_fitness_epsilon");
   // <= 0 means "off" or "no limit" (RegistrationParams) for max_tilt_deg, seed_spread_deg and
   // the two correction limits, so only their type is checked.
+  positive(p.pairSigma, "pair_sigma");
+  positive(p.pairTolerance, "pair_tolerance");
   positive(p.inlierDistance, "inlier_distance");
 }
 
@@ -326,6 +332,8 @@ Json registrationParamsToJsonValue(const RegistrationParams& p) {
           {"seed_spread_deg", p.seedSpreadDeg},
           {"max_correction_translation", p.maxCorrectionTranslation},
           {"max_correction_rotation_deg", p.maxCorrectionRotationDeg},
+          {"pair_sigma", p.pairSigma},
+          {"pair_tolerance", p.pairTolerance},
           {"inlier_distance", p.inlierDistance},
           {"seed", p.seed}};
 }

@@ -236,6 +236,8 @@ DensityCloud readDensityCloudPly(const std::filesystem::path& file) {
   cloud.F = *c.find("F");
   cloud.nPlus = integers(*c.find("n_plus"), "n_plus", file);
   cloud.nMinus = integers(*c.find("n_minus"), "n_minus", file);
+  if (const auto* e = c.find("evidence")) cloud.evidence = integers(*e, "evidence", file);
+  if (const auto* s = c.find("F_spread")) cloud.spread = *s;
   // Normals under either of the usual names (ours are nx ny nz).
   for (const auto& names : {std::array<const char*, 3>{"nx", "ny", "nz"},
                             std::array<const char*, 3>{"normal_x", "normal_y", "normal_z"}}) {

@@ -33,7 +33,8 @@ struct EventCloud {
 };
 
 // A density cloud PLY (writeDensityCloud: binary little-endian or ASCII; needs x y z F n_plus
-// n_minus among the vertex properties, any numeric types).
+// n_minus among the vertex properties, any numeric types; evidence and F_spread are read when
+// present, and a file without them, written before issue 16, still loads).
 DensityCloud readDensityCloudPly(const std::filesystem::path& file);
 // Any PLY with x y z vertex properties.
 EventCloud readEventCloudPly(const std::filesystem::path& file);

@@ -18,6 +18,10 @@ void writeDensityCloud(const PointCloud& model, const DensityResult& density,
     throw FileError(file.string(), 0, "",
                     "the density has " + std::to_string(density.F.size()) + " values for " +
                         std::to_string(n) + " model points");
+  if (!density.spread.empty() && density.spread.size() != n)
+    throw FileError(file.string(), 0, "",
+                    "the density's spread has " + std::to_string(density.spread.size()) +
+                        " values for " + std::to_string(n) + " model points");
   using Type = CloudField::Type;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<CloudField> fields = {
@@ -25,7 +29,8 @@ void writeDensityCloud(const PointCloud& model, const DensityResult& density,
       {"normal_z", Type::Float32, {}}, {"F", Type::Float32, {}},
       {"n_plus", Type::Int32, {}},     {"n_minus", Type::Int32, {}},
       {"red", Type::UInt8, {}},        {"green", Type::UInt8, {}},
-      {"blue", Type::UInt8, {}}};
+      {"blue", Type::UInt8, {}},       {"evidence", Type::Int32, {}},
+      {"F_spread", Type::Float32, {}}};
   for (auto& f : fields) f.values.reserve(n);
   const bool normals = model.hasNormals();
   for (std::size_t i = 0; i < n; ++i) {
@@ -38,6 +43,9 @@ void writeDensityCloud(const PointCloud& model, const DensityResult& density,
     const Rgb rgb = std::isnan(f) ? ColorMap::kNoEvidence : colors.at(f);
     for (int k = 0; k < 3; ++k)
       fields[static_cast<std::size_t>(6 + k)].values.push_back(rgb[static_cast<std::size_t>(k)]);
+    // After the colours, so that readers of the earlier layout find its fields where they were.
+    fields[9].values.push_back(double(density.nPlus[i]) + double(density.nMinus[i]));
+    fields[10].values.push_back(density.spread.empty() ? nan : double(density.spread[i]));
   }
   writeFieldCloud(model.points, fields, file);
 }

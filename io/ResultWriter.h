@@ -18,7 +18,9 @@ namespace actuate {
 // Binary PLY or PCD (by extension) with, per model point: x y z (float64, model frame),
 // normal_x normal_y normal_z (float32; NaN when the model cloud has no normals), F (float32, NaN
 // where there is too little evidence), n_plus n_minus (int32), red green blue (uint8: F through
-// `colors`, ColorMap::kNoEvidence where F is NaN).
+// `colors`, ColorMap::kNoEvidence where F is NaN), evidence (int32, n_plus + n_minus) and F_spread
+// (float32, density.spread: F's range over the hypotheses; NaN where undefined, and everywhere
+// when the spread was not computed). Throws FileError when a per-point vector has the wrong size.
 void writeDensityCloud(const PointCloud& model, const DensityResult& density,
                        const ColorMap& colors, const std::filesystem::path& file);
 

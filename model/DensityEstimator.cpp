@@ -1,5 +1,6 @@
 #include "DensityEstimator.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -7,6 +8,7 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include "Error.h"
@@ -588,6 +590,42 @@ DensityResult estimateDensityBruteForce(const std::vector<Eigen::Vector3d>& mode
   finish(r, params.minEvidence);
   findPeakBruteForce(r, model, positives, params);
   return r;
+}
+
+std::vector<float> densitySpread(const std::vector<Eigen::Vector3d>& model,
+                                 const std::vector<Eigen::Vector3d>& positivesRobot,
+                                 const std::vector<Eigen::Vector3d>& negativesRobot,
+                                 const std::vector<Eigen::Matrix4d>& transforms,
+                                 const DensityParams& params) {
+  if (transforms.empty())
+    throw Error("the density's spread needs at least one registration hypothesis (none given)");
+  for (std::size_t k = 0; k < transforms.size(); ++k)
+    if (!transforms[k].allFinite())
+      throw Error("the density's spread: hypothesis " + std::to_string(k + 1) + "'s transform is not finite");
+  // F's least and greatest value per point over the hypotheses that define it (NaN: none yet).
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> low(model.size(), nan), high(model.size(), nan);
+  auto place = [](const std::vector<Eigen::Vector3d>& points, const Eigen::Matrix4d& t) {
+    std::vector<Eigen::Vector3d> out;
+    out.reserve(points.size());
+    // As Pipeline's transformPoints places them, so that one transform gives the density's F.
+    for (const auto& p : points) out.push_back((t * p.homogeneous()).head<3>());
+    return out;
+  };
+  for (const Eigen::Matrix4d& t : transforms) {
+    const DensityResult r =
+        estimateDensity(model, place(positivesRobot, t), place(negativesRobot, t), params);
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      const float f = r.F[i];
+      if (std::isnan(f)) continue;
+      if (std::isnan(low[i]) || f < low[i]) low[i] = f;
+      if (std::isnan(high[i]) || f > high[i]) high[i] = f;
+    }
+  }
+  std::vector<float> spread(model.size(), nan);
+  for (std::size_t i = 0; i < model.size(); ++i)
+    if (!std::isnan(low[i])) spread[i] = high[i] - low[i];
+  return spread;
 }
 
 }  // namespace actuate

@@ -1,5 +1,6 @@
 #include "Pipeline.h"
 
+#include <cmath>
 #include <string>
 
 #include "Error.h"
@@ -64,10 +65,11 @@ const RegistrationResult& Pipeline::registerEvents(const RegistrationParams& par
                                                    const Progress& progress) {
   requireModel("registering the events");
   if (!detection_) throw Error("detect events before registering them");
-  const RegistrationInput c = registrationInput(detection_->clouds);
+  RegistrationInput c = registrationInput(detection_->clouds);
   pairFit_.reset();
   if (!seed.pairs.empty()) {
     pairFit_ = fitRigidFromPairs(seed.pairs);
+    c.pairs = seed.pairs;  // constraints of the refinement from their fit (the GUI's alike)
     registration_ = registrationEngine_.align(c, params, &pairFit_->transform, progress);
   } else if (seed.transform) {
     registration_ = registrationEngine_.align(c, params, &*seed.transform, progress);
@@ -90,12 +92,17 @@ const RegistrationResult& Pipeline::useTransform(const Eigen::Matrix4d& transfor
   return *registration_;
 }
 
+std::vector<std::string> suggestionArrays(const Session& session) {
+  std::vector<std::string> arrays = session.localizationArrays;
+  if (arrays.empty() && !session.actuationArray.empty()) arrays.push_back(session.actuationArray);
+  if (arrays.empty()) throw Error("the session names no localization array to touch with");
+  return arrays;
+}
+
 std::vector<NextTouch> Pipeline::nextTouches(const SuggestParams& params) {
   if (!detection_ || !registration_) throw Error("register the events before suggesting touches");
   if (registration_->confident || params.count <= 0) return {};
-  std::vector<std::string> arrays = session_.localizationArrays;
-  if (arrays.empty() && !session_.actuationArray.empty()) arrays.push_back(session_.actuationArray);
-  if (arrays.empty()) throw Error("the session names no localization array to touch with");
+  const std::vector<std::string> arrays = suggestionArrays(session_);
   // The registration's own parameters: the field and the scorer's terms must be the ones it used.
   return registrationEngine_.suggestTouches(registrationInput(detection_->clouds), *registration_,
                                             registrationParams_, arrays, params);
@@ -115,6 +122,24 @@ const DensityResult& Pipeline::density(const DensityParams& params) {
   const Eigen::Matrix4d T = modelFromRobot();
   density_ = estimateDensity(model_.points, transformPoints(detection_->clouds.positive, T),
                              transformPoints(detection_->clouds.negative, T), params);
+  // F's range over the registration's hypotheses. The cache stays right: a new registration
+  // (and with it new hypotheses) marks the density stale. One hypothesis needs no second pass:
+  // its spread is 0 wherever F is defined, as densitySpread would give.
+  if (registration_) {
+    std::vector<Eigen::Matrix4d> transforms;
+    for (const auto& h : registration_->hypotheses) transforms.push_back(h.transform);
+    if (transforms.empty()) transforms.push_back(T);
+    if (transforms.size() == 1 && transforms.front() == T) {
+      density_->spread.resize(density_->F.size());
+      for (std::size_t i = 0; i < density_->F.size(); ++i)
+        density_->spread[i] = std::isnan(density_->F[i]) ? density_->F[i] : 0.0f;
+    } else {
+      std::vector<Eigen::Vector3d> positives, negatives;
+      for (const auto& p : detection_->clouds.positive) positives.push_back(p.position);
+      for (const auto& p : detection_->clouds.negative) negatives.push_back(p.position);
+      density_->spread = densitySpread(model_.points, positives, negatives, transforms, params);
+    }
+  }
   densityParams_ = params;
   densityStale_ = false;
   return *density_;

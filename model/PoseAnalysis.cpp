@@ -172,8 +172,18 @@ std::vector<PoseHypothesis> selectHypotheses(const DistanceField& field, const S
   return out;
 }
 
+double pairObjective(const PairTerm& pairs, const Eigen::Matrix4d& t, const ScoreSettings& s,
+                     std::size_t contacts) {
+  if (pairs.pairs.empty()) return 0;
+  double sum = 0;
+  for (const auto& p : pairs.pairs) sum += (apply(t, p.source) - p.target).squaredNorm();
+  const double n = std::max<double>(1.0, static_cast<double>(contacts));
+  return s.truncation * s.truncation * sum / (pairs.sigma * pairs.sigma) / n;
+}
+
 Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
-                              const ScoreSettings& s, double startTruncation, int iterationsPerStage) {
+                              const ScoreSettings& s, double startTruncation, int iterationsPerStage,
+                              const PairTerm* pairs) {
   std::vector<double> stages;
   for (double tau = std::max(startTruncation, s.truncation); tau > s.truncation * 1.01; tau *= 0.6)
     stages.push_back(tau);
@@ -224,6 +234,21 @@ Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& term
       }
       if (fsWeight > 0)
         for (const auto& q : terms.freeSpace) add(apply(t, q), fsWeight, true);
+      // Each pair: e = T source - target, moved by w x (p - c) + v; weighted so that w^2 |e|^2
+      // is the pair's share of the objective (times the contacts), as a contact's d^2 is.
+      if (pairs && !pairs->pairs.empty()) {
+        const double wp = s.truncation / pairs->sigma;
+        for (const auto& pair : pairs->pairs) {
+          const Eigen::Vector3d p = apply(t, pair.source);
+          const Eigen::Vector3d q = p - c;
+          Eigen::Matrix<double, 3, 6> j;
+          j.leftCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;  // -[q]x
+          j.rightCols<3>() = Eigen::Matrix3d::Identity();
+          h += wp * wp * j.transpose() * j;
+          g += wp * wp * j.transpose() * (p - pair.target);
+          ++used;
+        }
+      }
       if (used < 3) break;
       // Directions the residuals do not constrain are left alone (eigenvalue floor).
       const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(h);
@@ -243,8 +268,12 @@ Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& term
 }
 
 Eigen::Matrix4d polishOnScore(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
-                              const ScoreSettings& s) {
-  double best = scorePose(field, terms, t, s).objective;
+                              const ScoreSettings& s, const PairTerm* pairs) {
+  auto objective = [&](const Eigen::Matrix4d& pose) {
+    const double o = scorePose(field, terms, pose, s).objective;
+    return pairs ? o + pairObjective(*pairs, pose, s, terms.contacts.size()) : o;
+  };
+  double best = objective(t);
   double turn = 4.0 * M_PI / 180.0, slide = 0.004;
   while (turn > 0.05 * M_PI / 180.0 || slide > 0.00005) {
     bool improved = true;
@@ -257,7 +286,7 @@ Eigen::Matrix4d polishOnScore(const DistanceField& field, const ScoreTerms& term
           const Eigen::Vector3d e = Eigen::Vector3d::Unit(axis % 3);
           const Eigen::Matrix4d step = axis < 3 ? screwMotion(e, c, sign * turn)
                                                 : screwMotion(e, c, 0.0, sign * slide * e);
-          const double o = scorePose(field, terms, step * t, s).objective;
+          const double o = objective(step * t);
           if (o < best) {
             best = o;
             bestStep = step;

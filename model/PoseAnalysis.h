@@ -78,17 +78,34 @@ std::vector<PoseHypothesis> selectHypotheses(const DistanceField& field, const S
                                              const std::vector<Eigen::Matrix4d>& candidates,
                                              const ScoreSettings& s, int max, bool firstIsChosen = false);
 
+// Point pairs the user placed (source: robot frame, target: model frame) as a term of the
+// objective: each pair adds truncation^2 (|T source - target| / sigma)^2 / (contacts), i.e. a pair
+// off by sigma weighs as much as one contact at the truncation distance (the units the normal
+// term uses too). Not part of scorePose: hypotheses, noise and unconstrained directions stay
+// the contacts' own.
+struct PairTerm {
+  std::vector<PointPair> pairs;
+  double sigma = 0.003;  // m
+};
+
+// The pairs' term of `t` (m^2, added to PoseScore::objective); 0 without pairs.
+double pairObjective(const PairTerm& pairs, const Eigen::Matrix4d& t, const ScoreSettings& s,
+                     std::size_t contacts);
+
 // Gauss-Newton on the field's point-to-plane residuals (and free-space depths), about the
-// contacts' centroid, through truncations from `startTruncation` down to s.truncation.
+// contacts' centroid, through truncations from `startTruncation` down to s.truncation. With
+// `pairs`, their point-to-point residuals enter as rows weighted truncation / sigma.
 Eigen::Matrix4d refineOnField(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
-                              const ScoreSettings& s, double startTruncation, int iterationsPerStage = 8);
+                              const ScoreSettings& s, double startTruncation, int iterationsPerStage = 8,
+                              const PairTerm* pairs = nullptr);
 
 // A pattern search on the objective itself (turns about the contacts' centroid and slides
 // along the axes, halving from 4 deg / 4 mm to 0.05 deg / 0.05 mm): Gauss-Newton minimises
 // the plane distances of the inliers, which is not quite the truncated, normal- and
-// free-space-weighted objective that ranks the poses.
+// free-space-weighted objective that ranks the poses. With `pairs`, on the objective plus
+// pairObjective.
 Eigen::Matrix4d polishOnScore(const DistanceField& field, const ScoreTerms& terms, Eigen::Matrix4d t,
-                              const ScoreSettings& s);
+                              const ScoreSettings& s, const PairTerm* pairs = nullptr);
 
 // One touch's row of the information matrix: [scale (p - c) x n; n] for a point p with unit
 // normal n about the centre c (model frame). informationMatrix sums its outer products with

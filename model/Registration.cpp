@@ -807,6 +807,38 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
     result.initialFrom = "sac-ia";
     result.message = "SAC-IA then ICP (" + std::to_string(result.candidates) + " candidates)";
   }
+  // Point pairs as constraints of a seeded refinement. PCL's ICP has no term for them, so they
+  // enter a final refinement over the score (the contacts' distances, normals and free space)
+  // plus the pairs' term (PairTerm): Gauss-Newton on the field, then the pattern search on that
+  // sum. It starts from ICP's result and from the seed, and the lower sum wins: ICP may have
+  // slid along a direction the contacts leave free, and the seed is where the pairs put it.
+  const bool constrained = seed && !input.pairs.empty();
+  if (constrained) {
+    if (!(params.pairSigma > 0) || !std::isfinite(params.pairSigma))
+      throw Error("the point pairs' sigma must be positive");
+    if (!(params.pairTolerance > 0) || !std::isfinite(params.pairTolerance))
+      throw Error("the point pairs' tolerance must be positive");
+    for (std::size_t i = 0; i < input.pairs.size(); ++i)
+      if (!input.pairs[i].source.allFinite() || !input.pairs[i].target.allFinite())
+        throw Error("point pair " + std::to_string(i + 1) + " has a non-finite coordinate");
+    const PairTerm pairTerm{input.pairs, params.pairSigma};
+    double bestTotal = unbounded;
+    Eigen::Matrix4d chosen = best.transform;
+    for (const Eigen::Matrix4d& start : {best.transform, *seed}) {
+      Eigen::Matrix4d t = refineOnField(*d_->field, terms, start, settings, settings.truncation, 20, &pairTerm);
+      t = rigid(polishOnScore(*d_->field, terms, t, settings, &pairTerm));
+      const double total = scorePose(*d_->field, terms, t, settings).objective +
+                           pairObjective(pairTerm, t, settings, terms.contacts.size());
+      tried.push_back(t);
+      if (total < bestTotal) {
+        bestTotal = total;
+        chosen = t;
+      }
+    }
+    best.transform = chosen;
+    result.message += "; refined with " + std::to_string(input.pairs.size()) +
+                      " point pair(s) as constraints (sigma " + millimetres(params.pairSigma) + ")";
+  }
   // The transform returned is the one that was ranked: all the stages' work, also when the
   // final stage did not converge or found no correspondences.
   result.icpIterations = best.iterations;
@@ -830,6 +862,31 @@ RegistrationResult Registration::align(const RegistrationInput& input, const Reg
                       std::to_string(dr) + " deg) exceeds the limits: the seed is kept";
     result.transform = *seed;
   }
+  auto residualsOf = [&](const Eigen::Matrix4d& t) {
+    std::vector<double> r;
+    for (const auto& p : input.pairs) r.push_back((transformed(t, p.source) - p.target).norm());
+    return r;
+  };
+  // A refinement may not leave a pair farther off than the tolerance or twice its residual at
+  // the seed, whichever is larger: the pair then disagrees with the contacts, and the user's
+  // placement is kept rather than silently overruled.
+  if (constrained && !result.correctionRefused) {
+    const std::vector<double> atSeed = residualsOf(*seed), after = residualsOf(result.transform);
+    std::string moved;
+    for (std::size_t i = 0; i < after.size(); ++i)
+      if (after[i] > std::max(params.pairTolerance, 2.0 * atSeed[i]))
+        moved += std::string(moved.empty() ? "" : ", ") + "pair " + std::to_string(i + 1) + " from " +
+                 millimetres(atSeed[i]) + " at the seed to " + millimetres(after[i]);
+    if (!moved.empty()) {
+      result.pairsRefused = true;
+      result.message += "; the refinement moved " + moved + " (more than " +
+                        millimetres(params.pairTolerance) +
+                        " or twice the residual at the seed): the pairs disagree with the "
+                        "contacts, the seed is kept";
+      result.transform = *seed;
+    }
+  }
+  if (!input.pairs.empty()) result.pairResiduals = residualsOf(result.transform);
 
   d_->measure(source, result.transform, params.inlierDistance, result);
   result.sacError = d_->error(source.points, all, result.transform, threshold, unbounded);

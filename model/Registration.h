@@ -99,12 +99,13 @@ struct RegistrationParams {
   // is refused: the result is the seed, flagged.
   double maxCorrectionTranslation = 0.0;  // m
   double maxCorrectionRotationDeg = 0.0;
-  // Inliers for the report: C points within this distance of P after alignment.
   // Pairs as constraints of a seeded refinement (RegistrationInput::pairs): each pair's residual
-  // counts as (residual / pairSigma)^2 against the contacts' cost, and the result may leave no
-  // pair more than max(pairTolerance, 2 x its residual at the seed) off.
+  // counts as (residual / pairSigma)^2 against the contacts' cost, in units of the truncation
+  // distance (inlierDistance) squared per contact (PairTerm in model/PoseAnalysis.h), and the
+  // result may leave no pair more than max(pairTolerance, 2 x its residual at the seed) off.
   double pairSigma = 0.003;      // m
   double pairTolerance = 0.005;  // m
+  // Inliers for the report: C points within this distance of P after alignment.
   double inlierDistance = 0.01;  // m
   std::uint64_t seed = 1;        // SAC-IA's random draws: same seed, same result
 };
@@ -177,13 +178,14 @@ struct RegistrationResult {
   double fieldSeconds = 0;  // building the model's distance field (0 when cached)
 };
 
-// What a session offers registration beyond the contact points: `contacts.normals` (robot frame,
-// the object's outward surface normal at each contact, i.e. the array's -z; a zero vector where
-// unknown; empty when none) and points the arrays passed through before touching.
 // A point of the source cloud and the matching point of the target.
 struct PointPair {
   Eigen::Vector3d source, target;
 };
+
+// What a session offers registration beyond the contact points: `contacts.normals` (robot frame,
+// the object's outward surface normal at each contact, i.e. the array's -z; a zero vector where
+// unknown; empty when none) and points the arrays passed through before touching.
 
 struct RegistrationInput {
   PointCloud contacts;

@@ -118,6 +118,13 @@ ParametersPanel::ParametersPanel(QWidget* parent) : QWidget(parent), nextMergeId
   addDouble(reg, "Max correction m", 0, 1, 0.005, 3, [](PipelineParams& p) -> double& { return p.registration.maxCorrectionTranslation; });
   addDouble(reg, "Max correction deg", 0, 180, 1, 1, [](PipelineParams& p) -> double& { return p.registration.maxCorrectionRotationDeg; });
   addDouble(reg, "Max tilt deg", 0, 180, 1, 1, [](PipelineParams& p) -> double& { return p.registration.maxTiltDeg; });
+  addDouble(reg, "Pair sigma m", 0.0001, 0.1, 0.0005, 4, [](PipelineParams& p) -> double& { return p.registration.pairSigma; }, false,
+            "Refine with ICP after picking point pairs keeps the pairs as constraints: each pair's "
+            "residual counts as (residual / sigma)^2 against the contacts' fit. Smaller holds the "
+            "pairs harder. Default 0.003 m.");
+  addDouble(reg, "Pair tolerance m", 0.0001, 0.5, 0.001, 4, [](PipelineParams& p) -> double& { return p.registration.pairTolerance; }, false,
+            "A refinement that leaves a point pair farther off than this, or than twice its "
+            "residual at the start, is refused and the start is kept. Default 0.005 m.");
   {
     auto* seed = new QSpinBox(this);
     seed->setRange(0, 2147483647);

@@ -140,6 +140,12 @@ void RegistrationOptions::add(CLI::App& cmd, bool withDensity) {
   cmd.add_option("--max-correction-rotation", maxCorrectionRotation_,
                  "With a seed: refuse ICP corrections beyond this, degrees; 0: no limit" +
                      dflt(d.maxCorrectionRotationDeg));
+  cmd.add_option("--pair-sigma", pairSigma_,
+                 "With a seed and point pairs: each pair counts as (residual / this)^2 in the "
+                 "refinement, m" + dflt(d.pairSigma));
+  cmd.add_option("--pair-tolerance", pairTolerance_,
+                 "With a seed and point pairs: refuse a refinement leaving a pair farther off than "
+                 "this (or twice its residual at the seed), m" + dflt(d.pairTolerance));
   cmd.add_option(
       "--inlier-distance", inlierDistance_,
       "Report: source points within this of the target are inliers, m" + dflt(d.inlierDistance));
@@ -201,6 +207,8 @@ PipelineParams RegistrationOptions::resolve(const PipelineParams& base) const {
   set("registration", "icp_fitness_epsilon", icpFitnessEpsilon_);
   set("registration", "max_correction_translation", maxCorrectionTranslation_);
   set("registration", "max_correction_rotation_deg", maxCorrectionRotation_);
+  set("registration", "pair_sigma", pairSigma_);
+  set("registration", "pair_tolerance", pairTolerance_);
   set("registration", "inlier_distance", inlierDistance_);
   set("density", "radius", densityRadius_);
   set("density", "min_evidence", minEvidence_);

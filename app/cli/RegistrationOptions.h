@@ -40,7 +40,8 @@ class RegistrationOptions {
   std::optional<std::string> method_;
   std::optional<double> normalRadius_, featureRadius_, modelVoxel_, minSampleDistance_,
       sacMaxCorrespondence_, icpMaxCorrespondence_, icpTransformationEpsilon_, icpFitnessEpsilon_,
-      maxCorrectionTranslation_, maxCorrectionRotation_, inlierDistance_;
+      maxCorrectionTranslation_, maxCorrectionRotation_, pairSigma_, pairTolerance_,
+      inlierDistance_;
   std::optional<int> sacIterations_, sacSamples_, correspondenceRandomness_, sacCandidates_,
       icpIterations_;
   std::optional<double> maxTiltDeg_, seedSpreadDeg_;

@@ -11,3 +11,5 @@ actuate_add_gtest(test_fpcs SOURCES test_fpcs.cpp LIBS actuate_io LABELS slow)
 actuate_add_gtest(test_global_sessions SOURCES test_global_sessions.cpp LIBS actuate_io actuate_sim LABELS slow)
 # Where to touch next (model/NextTouches): constructed tools with known answers.
 actuate_add_gtest(test_next_touches SOURCES test_next_touches.cpp LIBS actuate_model)
+# Point pairs as constraints of a seeded refinement (issue 16), on a box model with known truth.
+actuate_add_gtest(test_pair_constraints SOURCES test_pair_constraints.cpp LIBS actuate_model)

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -366,4 +368,84 @@ TEST(Density, EqualsBruteForceOverSeveralChunksOnOneThread) {
   p.threads = 1;
   expectSameResult(estimateDensity(model, pos, neg, p),
                    estimateDensityBruteForce(model, pos, neg, p), "300,000 points");
+}
+
+// densitySpread against F counted by hand under each of two hypotheses that place the events
+// 5 cm apart: where both define F the spread is max - min exactly, where one does it is 0, where
+// none does it is NaN; one hypothesis gives 0 wherever F is defined.
+TEST(DensitySpread, IsTheRangeOfFOverTheHypotheses) {
+  std::vector<Eigen::Vector3d> model;
+  for (int i = -20; i <= 40; ++i) model.emplace_back(0.01 * i, 0.003 * (i % 3), 0);
+  model.emplace_back(1, 1, 1);  // beyond every event under both
+  const std::vector<Eigen::Vector3d> pos = {{0.0, 0, 0}, {0.02, 0.01, 0}};
+  const std::vector<Eigen::Vector3d> neg = {{0.08, 0, 0}, {0.1, -0.01, 0}, {0.09, 0, 0.01}};
+  Eigen::Matrix4d a = Eigen::Matrix4d::Identity(), b = Eigen::Matrix4d::Identity();
+  b.topRightCorner<3, 1>() = Eigen::Vector3d(0.05, 0, 0);
+  DensityParams p;  // d = 6 cm, min evidence 1
+  // F by brute force, events placed as the hypothesis places them.
+  auto handF = [&](const Eigen::Matrix4d& t, std::size_t i) {
+    std::uint32_t plus = 0, minus = 0;
+    for (const auto& e : pos) plus += ((t * e.homogeneous()).head<3>() - model[i]).squaredNorm() <= p.radius * p.radius;
+    for (const auto& e : neg) minus += ((t * e.homogeneous()).head<3>() - model[i]).squaredNorm() <= p.radius * p.radius;
+    const std::uint32_t total = plus + minus;
+    return total >= 1 ? static_cast<float>(double(plus) / total) : std::numeric_limits<float>::quiet_NaN();
+  };
+  const std::vector<float> spread = densitySpread(model, pos, neg, {a, b}, p);
+  ASSERT_EQ(spread.size(), model.size());
+  int both = 0, one = 0, none = 0, changed = 0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const float fa = handF(a, i), fb = handF(b, i);
+    SCOPED_TRACE("model point " + std::to_string(i));
+    if (!std::isnan(fa) && !std::isnan(fb)) {
+      ++both;
+      EXPECT_EQ(spread[i], std::max(fa, fb) - std::min(fa, fb));
+      changed += spread[i] > 0;
+    } else if (!std::isnan(fa) || !std::isnan(fb)) {
+      ++one;
+      EXPECT_EQ(spread[i], 0.0f);
+    } else {
+      ++none;
+      EXPECT_TRUE(std::isnan(spread[i]));
+    }
+  }
+  // Every case occurs on this model.
+  EXPECT_GT(both, 5);
+  EXPECT_GT(changed, 3);
+  EXPECT_GT(one, 3);
+  EXPECT_GT(none, 3);
+  // The order of the hypotheses does not matter.
+  const std::vector<float> reversed = densitySpread(model, pos, neg, {b, a}, p);
+  for (std::size_t i = 0; i < model.size(); ++i)
+    EXPECT_TRUE(reversed[i] == spread[i] || (std::isnan(reversed[i]) && std::isnan(spread[i])));
+  // One hypothesis: 0 wherever its F is defined, NaN elsewhere.
+  const std::vector<float> single = densitySpread(model, pos, neg, {b}, p);
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    if (std::isnan(handF(b, i)))
+      EXPECT_TRUE(std::isnan(single[i])) << i;
+    else
+      EXPECT_EQ(single[i], 0.0f) << i;
+  }
+}
+
+TEST(DensitySpread, BadInputsAreErrors) {
+  const std::vector<Eigen::Vector3d> model = {{0, 0, 0}}, pos = {{0.01, 0, 0}}, neg = {};
+  DensityParams p;
+  auto message = [&](const std::vector<Eigen::Matrix4d>& transforms, const DensityParams& params,
+                     const std::vector<Eigen::Vector3d>& m) {
+    try {
+      densitySpread(m, pos, neg, transforms, params);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const Eigen::Matrix4d id = Eigen::Matrix4d::Identity();
+  EXPECT_NE(message({}, p, model).find("at least one registration hypothesis"), std::string::npos);
+  Eigen::Matrix4d bad = id;
+  bad(0, 3) = std::numeric_limits<double>::infinity();
+  EXPECT_NE(message({id, bad}, p, model).find("hypothesis 2's transform is not finite"), std::string::npos)
+      << message({id, bad}, p, model);
+  EXPECT_NE(message({id}, p, {}).find("no model points"), std::string::npos);
+  p.radius = -1;
+  EXPECT_NE(message({id}, p, model).find("radius"), std::string::npos);
 }
