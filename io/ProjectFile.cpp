@@ -95,7 +95,7 @@ StoredTransform storedTransformFromJson(const Json& value, const std::string& so
 
 const std::vector<std::string>& transformOrigins() {
   static const std::vector<std::string> origins = {
-      "registration", "refinement", "pairs", "pairs+icp", "seed+icp", "manual", "none"};
+      "registration", "refinement", "pairs", "pairs+icp", "seed+icp", "hypothesis", "manual", "none"};
   return origins;
 }
 

@@ -39,6 +39,9 @@ PointCloud combinedEventCloud(const EventClouds& clouds);
 // What registration gets from the clouds: C with its contact normals (combinedEventCloud) and
 // the free-space points' positions.
 RegistrationInput registrationInput(const EventClouds& clouds);
+// The arrays a suggested touch may use: the session's localization arrays, else its actuation
+// array. Throws Error when the session names neither (Pipeline::nextTouches and the workbench).
+std::vector<std::string> suggestionArrays(const Session& session);
 // Points of a cloud mapped by a 4x4 transform.
 std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& points,
                                              const Eigen::Matrix4d& transform);
