@@ -272,3 +272,49 @@ TEST(RegistrationAccuracy, StaplersDensityRisesAlongTheArm) {
     EXPECT_GE(front, 0.42) << "seed " << o.seed;
   }
 }
+
+// Pipeline::density fills the spread from the registration's hypotheses: none before a
+// registration; after one, densitySpread over its hypotheses (0 wherever F is defined when
+// there is one), recomputed when a new registration brings other hypotheses.
+TEST(Pipeline, DensitySpreadFollowsTheRegistrationsHypotheses) {
+  const ToolModel tool = makeStapler();
+  SimulatorParams sim;
+  sim.trials = 40;
+  sim.seed = 3;
+  const Session session = simulateSession(tool, sim);
+  const PointCloud model = modelCloud(tool);
+  Pipeline pipeline(session, model);
+  pipeline.detect(DetectionParams{});
+  EXPECT_TRUE(pipeline.density(DensityParams{}).spread.empty());
+  std::vector<Eigen::Vector3d> pos, neg;
+  for (const auto& p : pipeline.detection()->clouds.positive) pos.push_back(p.position);
+  for (const auto& p : pipeline.detection()->clouds.negative) neg.push_back(p.position);
+  const Eigen::Matrix4d truth = session.groundTruth->modelFromRobot;
+  Random rng(5);
+  int several = 0;
+  for (const Eigen::Matrix4d& start : {truth, perturbed(truth, 10.0, 0.02, rng)}) {
+    ManualSeed seed;
+    seed.transform = start;
+    const RegistrationResult& r = pipeline.registerEvents(RegistrationParams{}, seed);
+    std::vector<Eigen::Matrix4d> transforms;
+    for (const auto& h : r.hypotheses) transforms.push_back(h.transform);
+    ASSERT_FALSE(transforms.empty());
+    several += transforms.size() > 1;
+    const DensityResult& d = pipeline.density(DensityParams{});
+    const std::vector<float> expected = densitySpread(model.points, pos, neg, transforms, DensityParams{});
+    ASSERT_EQ(d.spread.size(), model.size());
+    std::size_t wrong = 0, nonZero = 0;
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      wrong += !(d.spread[i] == expected[i] || (std::isnan(d.spread[i]) && std::isnan(expected[i])));
+      // Defined exactly where F is (the best hypothesis is the registration's transform).
+      wrong += std::isnan(d.spread[i]) && !std::isnan(d.F[i]);
+      nonZero += d.spread[i] > 0;
+    }
+    EXPECT_EQ(wrong, 0u);
+    if (transforms.size() == 1) EXPECT_EQ(nonZero, 0u);
+    std::printf("[ figures  ] %zu hypothesis(es): F changes at %zu of %zu model points\n", transforms.size(),
+                nonZero, model.size());
+  }
+  std::printf("[ figures  ] %d of 2 registrations had several hypotheses\n", several);
+  EXPECT_GE(several, 1) << "the case of several hypotheses went untested";
+}
