@@ -10,6 +10,7 @@
 #include "app/gui/Commands.h"
 #include "io/ProjectFile.h"
 #include "model/Error.h"
+#include "model/PoseAnalysis.h"
 
 namespace actuate {
 
@@ -68,6 +69,19 @@ std::function<bool(double)> progressReporter(Document* doc, const QString& stage
   };
 }
 
+// Scoring one transform finds no other poses (it has no candidates); the last registration's
+// hypotheses are the alternatives to it while it ran on the events shown. They follow the pose
+// shown (always first), less those within the inlier distance of it (the rule that makes
+// hypotheses distinct), so a chosen hypothesis still lists the others.
+void addRegistrationHypotheses(RegistrationResult& score, const std::vector<PoseHypothesis>& registration,
+                               const std::vector<Eigen::Vector3d>& contacts, double inlierDistance) {
+  if (registration.size() < 2 || score.hypotheses.empty()) return;
+  const Eigen::Matrix4d shown = score.hypotheses.front().transform;
+  for (const PoseHypothesis& h : registration)
+    if (displacement(contacts, shown, h.transform) > inlierDistance) score.hypotheses.push_back(h);
+  if (score.hypotheses.size() > 1) score.confident = false;
+}
+
 QString registrationSummary(const RegistrationResult& r, const QString& what) {
   return QString("%1 done in %2 s: inlier RMSE %3 mm, %4 % of the events within the inlier "
                  "distance")
@@ -83,7 +97,8 @@ template <typename T, typename Work, typename Apply, typename OnError>
 void Document::runJob(Job job, Work work, Apply apply, OnError onError) {
   running_ = job;
   const int generation = generation_;
-  static const char* const stages[] = {"", "detect", "register", "score", "density", "timeline"};
+  static const char* const stages[] = {"", "detect", "register", "score", "density", "timeline",
+                                       "suggest", "spread"};
   const QString stage = stages[static_cast<int>(job)];
   auto* watcher = new QFutureWatcher<Outcome<T>>(this);
   connect(watcher, &QFutureWatcher<Outcome<T>>::finished, this, [=] {
@@ -123,6 +138,7 @@ void Document::shutdown() {
   for (const auto& c : {detectCancel_, registerCancel_})
     if (c) c->store(true);
   detectPending_ = densityPending_ = registerPending_ = scorePending_ = false;
+  suggestPending_ = spreadPending_ = false;
   timelinePending_.reset();
   pool_->waitForDone();
 }
@@ -145,11 +161,14 @@ void Document::setSession(std::shared_ptr<const Session> session, PointCloud mod
   registration_.reset();
   score_.reset();
   density_.reset();
+  nextTouches_.clear();
+  evaluation_.reset();
   undo_.clear();
   detector_ = std::make_shared<DetectorEngine>(session_);
   registrar_ = std::make_shared<RegistrationEngine>(model_);
   detectPending_ = true;
   densityPending_ = registerPending_ = scorePending_ = false;
+  suggestPending_ = spreadPending_ = false;
   timelinePending_.reset();
   registerStart_ = Start::Scratch;
   registerAfterDetect_ = registerWhenDetected && hasModel();
@@ -236,8 +255,15 @@ PairFit Document::fitFromPairs() {
 
 void Document::inputsOfScoreChanged() {
   score_.reset();
+  evaluation_.reset();
   scorePending_ = hasSession() && hasModel() && detection_.has_value();
   densityPending_ = scorePending_;
+  // The suggestions and the spread belong to the score: they follow the new one.
+  suggestPending_ = spreadPending_ = false;
+  if (!nextTouches_.empty()) {
+    nextTouches_.clear();
+    emit nextTouchesChanged();
+  }
 }
 
 void Document::applyParams(const PipelineParams& params) {
@@ -256,8 +282,9 @@ void Document::applyParams(const PipelineParams& params) {
     } else {
       if (densityChanged) densityPending_ = hasModel() && detection_.has_value();
       if (registrationChanged) {  // the score's inlier figures depend on it
-        score_.reset();
-        scorePending_ = hasModel() && detection_.has_value();
+        const bool density = densityPending_;
+        inputsOfScoreChanged();
+        densityPending_ = density;  // F does not depend on it
       }
     }
   }
@@ -323,7 +350,8 @@ void Document::cancel() {
 void Document::waitForIdle() {
   // Jobs deliver through the event loop: spin it until nothing runs or waits.
   while (busy() || (hasSession() && (detectPending_ || densityPending_ || registerPending_ ||
-                                     scorePending_ || timelinePending_))) {
+                                     scorePending_ || suggestPending_ || spreadPending_ ||
+                                     timelinePending_))) {
     pool_->waitForDone(20);
     QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
   }
@@ -342,6 +370,10 @@ void Document::schedule() {
     startDensity();
   } else if (scorePending_ && canRegister) {
     startScore();
+  } else if (spreadPending_ && canRegister && score_ && density_) {
+    startSpread();
+  } else if (suggestPending_ && canRegister && score_) {
+    startSuggest();
   } else {
     return;
   }
@@ -394,10 +426,12 @@ void Document::startRegister() {
   const RegistrationParams params = params_.registration;
   // The input Pipeline gives registration (contacts with normals, free space): the GUI and the
   // CLI register the same data.
-  const RegistrationInput source = registrationInput(detection_->clouds);
+  RegistrationInput source = registrationInput(detection_->clouds);
   std::optional<Eigen::Matrix4d> seed;
   if (registerStart_ == Start::Current) seed = transform_;
   if (registerStart_ == Start::Seed) seed = registerSeed_;
+  // A seeded refinement keeps the user's pairs as constraints (unseeded registration ignores them).
+  if (seed) source.pairs = pairs_;
   const std::string origin = registerStart_ == Start::Scratch ? "registration" : registerOrigin_;
   const QString what = registerStart_ == Start::Current ? "Refine with ICP"
                        : registerStart_ == Start::Seed
@@ -423,6 +457,15 @@ void Document::startRegister() {
         registeredModel_ = model;
         emit registrationChanged();
         emit staleChanged();
+        if (result.pairsRefused) {
+          // The refinement would have left a pair farther off than it allows: the transform
+          // stays as it is, and the user is told which pair.
+          emit failed("register", what + " refused: " +
+                                      (result.message.empty()
+                                           ? QString("it moved a point pair beyond its tolerance")
+                                           : QString::fromStdString(result.message)));
+          return;
+        }
         const bool wasClean = undo_.isClean();
         setTransform(result.transform, what, origin);
         // The registration made on opening follows from the files and the defaults alone: it
@@ -439,13 +482,89 @@ void Document::startScore() {
   const RegistrationParams params = params_.registration;
   const RegistrationInput source = registrationInput(detection_->clouds);
   const Eigen::Matrix4d transform = transform_;
-  runJob<RegistrationResult>(
-      Job::Score, [=] { return engine->ready().score(source, transform, params); },
-      [this, transform](RegistrationResult result) {
+  std::optional<GroundTruth> truth;
+  if (session_->groundTruth) truth = *session_->groundTruth;
+  auto model = model_;
+  std::vector<PoseHypothesis> alternatives;
+  if (registration_ && !registrationStale()) alternatives = registration_->hypotheses;
+  const int detectionSerial = detectionSerial_;
+  using Scored = std::pair<RegistrationResult, std::optional<RegistrationEvaluation>>;
+  runJob<Scored>(
+      Job::Score,
+      [=] {
+        Scored out{engine->ready().score(source, transform, params), std::nullopt};
+        addRegistrationHypotheses(out.first, alternatives, source.contacts.points, params.inlierDistance);
+        // Against the truth on the worker: ADD-S walks the whole model.
+        if (truth)
+          out.second = evaluateRegistration(out.first, truth->modelFromRobot, model->cloud,
+                                            truth->functionalPoint);
+        return out;
+      },
+      [this, transform, model, detectionSerial](Scored result) {
         ++counters_.scores;
-        if (transform != transform_) return;  // moved again meanwhile: a new score is queued
-        score_ = std::move(result);
+        // Moved again meanwhile, new events or another model: a new score is queued.
+        if (transform != transform_ || model != model_ || detectionSerial != detectionSerial_) return;
+        score_ = std::move(result.first);
+        evaluation_ = std::move(result.second);
+        suggestPending_ = !score_->confident && params_.suggest.count > 0;
+        queueSpread();
         emit scoreChanged();
+      },
+      [](const QString&) {});
+}
+
+void Document::queueSpread() {
+  spreadPending_ = score_ && density_ && densityTransform_ == transform_ && density_->spread.empty() &&
+                   !score_->hypotheses.empty();
+}
+
+void Document::startSuggest() {
+  suggestPending_ = false;
+  auto engine = registrar_;
+  const RegistrationParams params = params_.registration;
+  const SuggestParams suggest = params_.suggest;
+  const RegistrationInput source = registrationInput(detection_->clouds);
+  const RegistrationResult score = *score_;
+  const Eigen::Matrix4d transform = transform_;
+  const int detectionSerial = detectionSerial_;
+  const std::weak_ptr<const DocumentModel> model = model_;
+  auto session = session_;
+  runJob<std::vector<NextTouch>>(
+      Job::Suggest,
+      [=] {
+        return engine->ready().suggestTouches(source, score, params, suggestionArrays(*session), suggest);
+      },
+      [this, transform, detectionSerial, model](std::vector<NextTouch> touches) {
+        // Only for the score shown now: the same transform, events and model, still scored.
+        if (!score_ || transform != transform_ || detectionSerial != detectionSerial_ ||
+            model.lock() != model_)
+          return;
+        nextTouches_ = std::move(touches);
+        emit nextTouchesChanged();
+      },
+      [](const QString&) {});
+}
+
+void Document::startSpread() {
+  spreadPending_ = false;
+  auto model = model_;
+  const DensityParams params = params_.density;
+  std::vector<Eigen::Vector3d> positives, negatives;
+  for (const auto& p : detection_->clouds.positive) positives.push_back(p.position);
+  for (const auto& p : detection_->clouds.negative) negatives.push_back(p.position);
+  std::vector<Eigen::Matrix4d> transforms;
+  for (const PoseHypothesis& h : score_->hypotheses) transforms.push_back(h.transform);
+  const Eigen::Matrix4d transform = transform_;
+  const int detectionSerial = detectionSerial_;
+  runJob<std::vector<float>>(
+      Job::Spread,
+      [=] { return densitySpread(model->cloud.points, positives, negatives, transforms, params); },
+      [this, model, transform, detectionSerial](std::vector<float> spread) {
+        if (!density_ || model != model_ || transform != transform_ || densityTransform_ != transform ||
+            detectionSerial != detectionSerial_ || spread.size() != density_->F.size())
+          return;
+        density_->spread = std::move(spread);
+        emit densityChanged();
       },
       [](const QString&) {});
 }
@@ -456,12 +575,15 @@ void Document::startDensity() {
   const DensityParams params = params_.density;
   const auto positives = transformPoints(detection_->clouds.positive, transform_);
   const auto negatives = transformPoints(detection_->clouds.negative, transform_);
+  const Eigen::Matrix4d transform = transform_;
   runJob<DensityResult>(
       Job::Density, [=] { return estimateDensity(model->cloud.points, positives, negatives, params); },
-      [this, model](DensityResult result) {
+      [this, model, transform](DensityResult result) {
         ++counters_.densities;
         if (model != model_) return;  // for a model since replaced
         density_ = std::move(result);
+        densityTransform_ = transform;
+        queueSpread();  // when the score of this transform came first
         emit densityChanged();
       },
       [](const QString&) {});

@@ -26,7 +26,9 @@
 #include "model/EventDetector.h"
 #include "model/Mesh.h"
 #include "model/Pipeline.h"
+#include "model/NextTouches.h"
 #include "model/Registration.h"
+#include "model/RegistrationEvaluation.h"
 #include "model/Session.h"
 #include "model/TrialTimeline.h"
 
@@ -91,6 +93,12 @@ class Document : public QObject {
   // (recomputed after every edit of the transform); null while it is being computed.
   const RegistrationResult* transformScore() const { return score_ ? &*score_ : nullptr; }
   const DensityResult* density() const { return density_ ? &*density_ : nullptr; }
+  // Where to touch next to settle the shown transform's score (Registration::suggestTouches);
+  // empty while the score is computing, when it is confident, or when nothing reachable helps.
+  const std::vector<NextTouch>& nextTouches() const { return nextTouches_; }
+  // The shown transform's score against the session's ground truth (simulated sessions);
+  // null without ground truth or while the score is computing.
+  const RegistrationEvaluation* evaluation() const { return evaluation_ ? &*evaluation_ : nullptr; }
   // The detection shown was made with other parameters (the one for the current ones failed,
   // was stopped, or is still running).
   bool detectionStale() const;
@@ -152,6 +160,8 @@ class Document : public QObject {
   void transformChanged();
   void scoreChanged();
   void densityChanged();
+  // nextTouches() changed (computed for a new score, or cleared).
+  void nextTouchesChanged();
   void pairsChanged();
   // A stage's result went out of date, or back in date (views grey it out).
   void staleChanged();
@@ -164,7 +174,7 @@ class Document : public QObject {
   void timelineReady(const actuate::TrialTimeline& timeline);
 
  private:
-  enum class Job { None, Detect, Register, Score, Density, Timeline };
+  enum class Job { None, Detect, Register, Score, Density, Timeline, Suggest, Spread };
   struct DetectorEngine;      // the session's detector, used on the worker only
   struct RegistrationEngine;  // the model's registration engine, used on the worker only
   void schedule();
@@ -173,6 +183,11 @@ class Document : public QObject {
   void startScore();
   void startDensity();
   void startTimeline();
+  void startSuggest();
+  void startSpread();
+  // Queues the spread of F over the score's hypotheses once the density and the score are both
+  // those of the shown transform.
+  void queueSpread();
   // Runs `work` (returning T) on the worker; `apply(T)` takes its result on the GUI thread, an
   // exception becomes failed(stage, message) and onError(message). Either way the next queued
   // job starts.
@@ -199,6 +214,9 @@ class Document : public QObject {
   std::weak_ptr<const DocumentModel> registeredModel_;
   std::optional<RegistrationResult> score_;
   std::optional<DensityResult> density_;
+  Eigen::Matrix4d densityTransform_ = Eigen::Matrix4d::Identity();  // what density_ was made with
+  std::vector<NextTouch> nextTouches_;
+  std::optional<RegistrationEvaluation> evaluation_;
   int detectionSerial_ = 0;
   QUndoStack undo_;
 
@@ -209,6 +227,7 @@ class Document : public QObject {
   Job running_ = Job::None;
   bool detectPending_ = false, densityPending_ = false, registerPending_ = false;
   bool scorePending_ = false;
+  bool suggestPending_ = false, spreadPending_ = false;
   bool registerAfterDetect_ = false, automaticRegistration_ = false;
   // The next registration's start: none (SAC-IA + ICP), the current transform (refine), or a
   // seed from a project; with the transform origin its result gets.

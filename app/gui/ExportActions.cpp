@@ -11,6 +11,7 @@
 #include "io/DensityCsv.h"
 #include "io/EventsWriter.h"
 #include "io/ResultWriter.h"
+#include "io/TouchesFile.h"
 #include "io/TransformFile.h"
 #include "model/ColorMap.h"
 #include "model/Error.h"
@@ -76,6 +77,12 @@ void ExportActions::writeEvents(const QString& file) const {
   writeEventsCsv(*doc_->session(), *doc_->detection(), file.toStdString());
 }
 
+void ExportActions::writeNextTouches(const QString& file) const {
+  if (doc_->nextTouches().empty())
+    throw Error("no next touches: the registration is confident, or its touches are still being computed");
+  writeTouchesFile(file.toStdString(), doc_->nextTouches());
+}
+
 void ExportActions::exportDensity() {
   if (!ready()) return;
   const QString file = QFileDialog::getSaveFileName(feedback_->window(), "Export annotated model cloud",
@@ -104,6 +111,21 @@ void ExportActions::exportEvents() {
   const QString file = QFileDialog::getSaveFileName(feedback_->window(), "Export events", "events.csv", "CSV (*.csv)");
   if (file.isEmpty()) return;
   if (feedback_->guard("Export failed", [&] { writeEvents(file); })) feedback_->status("Exported " + file, 5000);
+}
+
+void ExportActions::exportNextTouches() {
+  if (doc_->nextTouches().empty()) {
+    feedback_->information("Nothing to export",
+                           doc_->transformScore() && doc_->transformScore()->confident
+                               ? "The registration is confident: no touches are needed."
+                               : "There are no next touches (yet): wait for the registration's analysis.");
+    return;
+  }
+  const QString file = QFileDialog::getSaveFileName(feedback_->window(), "Export next touches",
+                                                    "touches.json", "JSON (*.json)");
+  if (file.isEmpty()) return;
+  if (feedback_->guard("Export failed", [&] { writeNextTouches(file); }))
+    feedback_->status(QString("Exported %1 next touches to %2").arg(doc_->nextTouches().size()).arg(file), 5000);
 }
 
 void ExportActions::exportSnapshot() {

@@ -1,6 +1,6 @@
 #pragma once
 // File > Export: the annotated model cloud (PLY, PCD, CSV), the registered event clouds, the
-// transform, the events, a snapshot of the 3D view and the trial's spectrogram. Each asks for a
+// transform, the events, the next touches (JSON for the robot), a snapshot of the 3D view and the trial's spectrogram. Each asks for a
 // file, writes it atomically through io/ and says what it wrote; a failure is a message.
 #include <QObject>
 
@@ -22,12 +22,15 @@ class ExportActions : public QObject {
   void writeClouds(const QString& folder) const;
   void writeTransform(const QString& file) const;
   void writeEvents(const QString& file) const;
+  // An actuate-touches file (io/TouchesFile.h) of Document::nextTouches().
+  void writeNextTouches(const QString& file) const;
 
  public slots:
   void exportDensity();
   void exportClouds();
   void exportTransform();
   void exportEvents();
+  void exportNextTouches();
   void exportSnapshot();
   void exportSpectrogram();
 

@@ -1,6 +1,6 @@
 #pragma once
 // The workbench window: the 3D view in the middle (with a banner asking for the model when the
-// session has none), docks around it (session and trials, parameters, registration, timeline,
+// session has none, and one saying why when the registration shown is not confident), docks around it (session and trials, parameters, registration, timeline,
 // tactile arrays), menus and toolbars. Wiring only: the document (app/gui/Document.h) holds the
 // state and runs the work; each dock has a controller of its own (TrialPanel,
 // RegistrationPanel, TrialInspector), and the File menu's work is FileActions and
@@ -13,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+class QAction;
 class QLabel;
 class QProgressBar;
 class QPushButton;
@@ -21,6 +22,7 @@ class QWidget;
 
 namespace actuate {
 
+enum class ColorBy;
 class Document;
 class ExportActions;
 class Feedback;
@@ -84,6 +86,12 @@ class MainWindow : public QMainWindow {
   TactileHeatmapView* heatmap() const;
   // The banner over the 3D view that asks for a model (hidden while there is one).
   QWidget* modelBanner() const { return modelBanner_; }
+  // The amber banner over the 3D view while the transform shown is not confident, and its text
+  // (why, in plain words; hidden when confident or not scored yet).
+  QWidget* uncertaintyBanner() const { return uncertaintyBanner_; }
+  QString uncertaintyBannerText() const;
+  // View > Colour by: the exclusive action for each colouring of the model points.
+  QAction* colorByAction(ColorBy c) const;
   // Trial ids of the selected rows of the trial table.
   std::vector<int> selectedTrials() const;
   void selectTrial(int trial);
@@ -105,6 +113,9 @@ class MainWindow : public QMainWindow {
   void refreshScene(bool fitCamera);
   void refreshSelection(bool render = true);
   void refreshModelBanner();
+  // The banner and the scene's unconstrained directions, next touches and hypothesis clouds
+  // (cheap: only those actors are rebuilt).
+  void refreshUncertainty(bool render = true);
   void onViewClicked(double x, double y);
   void showTrialInTimeline();
 
@@ -115,6 +126,9 @@ class MainWindow : public QMainWindow {
   ModelView* view_ = nullptr;
   QWidget* modelBanner_ = nullptr;
   QLabel* modelBannerText_ = nullptr;
+  QWidget* uncertaintyBanner_ = nullptr;
+  QLabel* uncertaintyBannerText_ = nullptr;
+  QAction* colorBy_[3] = {};
   ParametersPanel* params_ = nullptr;
   TrialPanel* trials_ = nullptr;
   RegistrationPanel* registration_ = nullptr;

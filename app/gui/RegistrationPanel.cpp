@@ -2,6 +2,7 @@
 
 #include <QDoubleSpinBox>
 #include <QGridLayout>
+#include <QGroupBox>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QIcon>
@@ -10,10 +11,13 @@
 #include <QTableWidget>
 #include <QVBoxLayout>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "app/gui/Document.h"
 #include "app/gui/Feedback.h"
+#include "model/PoseAnalysis.h"
+#include "model/RegistrationEvaluation.h"
 #include "widgets/ModelView.h"
 #include "widgets/Scene.h"
 
@@ -28,11 +32,80 @@ QString originText(const std::string& origin) {
   if (origin == "pairs") return "a fit to the point pairs";
   if (origin == "pairs+icp") return "a fit to the point pairs, then ICP";
   if (origin == "seed+icp") return "ICP from the project's seed";
+  if (origin == "hypothesis") return "a hypothesis chosen from the list";
   if (origin == "manual") return "a move by hand";
   return "nothing yet (the identity)";
 }
 
+QTableWidget* makeTable(const QStringList& headers, QWidget* parent) {
+  auto* t = new QTableWidget(0, headers.size(), parent);
+  t->setHorizontalHeaderLabels(headers);
+  t->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  t->verticalHeader()->setVisible(false);
+  t->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  t->setSelectionBehavior(QAbstractItemView::SelectRows);
+  t->setSelectionMode(QAbstractItemView::SingleSelection);
+  t->setMinimumHeight(90);
+  return t;
+}
+
+QTableWidgetItem* cell(const QString& text) {
+  auto* item = new QTableWidgetItem(text);
+  item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+  return item;
+}
+
 }  // namespace
+
+QString describeUnconstrained(const UnconstrainedDirection& u) {
+  // Named by the nearest model axis when within 10 degrees of it (either sign), else a vector.
+  const Eigen::Vector3d axis = u.axis.normalized();
+  Eigen::Index i = 0;
+  axis.cwiseAbs().maxCoeff(&i);
+  const bool named = std::abs(axis[i]) >= std::cos(10.0 * 3.14159265358979323846 / 180.0);
+  const QString name = named ? QString(QLatin1Char("xyz"[i]))
+                             : QString("(%1, %2, %3)").arg(axis.x(), 0, 'f', 2).arg(axis.y(), 0, 'f', 2).arg(axis.z(), 0, 'f', 2);
+  if (u.type == UnconstrainedDirection::Type::Translation) {
+    const QString what = QString("slide along %1 (model frame)").arg(name);
+    if (!u.range) return what + " is free over the whole model";
+    return what + QString(" is not fixed by the touches (\u00b1%1 mm)").arg(*u.range * 1000, 0, 'f', 0);
+  }
+  const QString what = named ? QString("turn about the %1 axis").arg(name) : QString("turn about %1").arg(name);
+  if (!u.range) return what + " is free";
+  return what + QString(" is not fixed by the touches (\u00b1%1\u00b0)").arg(*u.range, 0, 'f', 0);
+}
+
+QString uncertaintyText(const RegistrationResult& score, bool hasNextTouches) {
+  if (score.confident) return {};
+  QStringList reasons;
+  if (score.hypotheses.size() > 1)
+    reasons << QString("%1 poses fit equally well").arg(score.hypotheses.size());
+  for (const UnconstrainedDirection& u : score.unconstrained) reasons << describeUnconstrained(u);
+  if (reasons.isEmpty()) reasons << "the registration is not confident";
+  QString text = "<b>Not sure:</b> " + reasons.join("; ").toHtmlEscaped() + ".";
+  if (hasNextTouches) text += " The next touches (numbered on the model) would settle it.";
+  return text;
+}
+
+QString evaluationHtml(const RegistrationEvaluation& e) {
+  QString html = QString("Rotation error %1&deg;, translation error %2 mm (%3)<br>"
+                         "The functional point lands %4 mm from the truth<br>")
+                     .arg(e.rotationErrorDeg, 0, 'f', 2)
+                     .arg(e.translationError * 1000, 0, 'f', 1)
+                     .arg(e.within ? "within tolerance" : "outside tolerance")
+                     .arg(e.functionalPointMoved * 1000, 0, 'f', 1);
+  html += e.truthAmongHypotheses
+              ? QString("The truth is among the %1 hypotheses").arg(e.hypotheses)
+              : QString("The truth is <b>not</b> among the %1 hypotheses").arg(e.hypotheses);
+  html += "<br>";
+  if (e.confidentWrong)
+    html += "<b style='color:#c00000'>Confident and wrong</b>";
+  else if (e.confident)
+    html += "Confident, and right";
+  else
+    html += e.right ? "Not confident (the pose shown is right)" : "Not confident (the pose shown is wrong)";
+  return html;
+}
 
 RegistrationPanel::RegistrationPanel(Document* doc, ModelView* view, const Feedback* feedback, QWidget* parent)
     : QWidget(parent), doc_(doc), view_(view), feedback_(feedback) {
@@ -53,6 +126,38 @@ RegistrationPanel::RegistrationPanel(Document* doc, ModelView* view, const Feedb
   report_->setTextFormat(Qt::RichText);
   report_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   layout->addWidget(report_);
+
+  // The poses that fit as well as the one shown: choosing one is one undo step.
+  layout->addWidget(new QLabel("<b>Hypotheses</b> (poses within the noise of the best)", this));
+  hypotheses_ = makeTable({"#", "objective RMS mm", "fit RMS mm", "inliers %", "moves C mm"}, this);
+  hypotheses_->setObjectName("HypothesesTable");
+  hypotheses_->setToolTip("Double-click a row, or select it and click Use this pose. \"moves C\": "
+                          "RMS displacement of the event cloud from the best pose");
+  layout->addWidget(hypotheses_, 1);
+  useHypothesis_ = new QPushButton("Use this pose", this);
+  layout->addWidget(useHypothesis_);
+  connect(useHypothesis_, &QPushButton::clicked, this, [this] { useHypothesis(hypotheses_->currentRow()); });
+  connect(hypotheses_, &QTableWidget::cellDoubleClicked, this, [this](int row, int) { useHypothesis(row); });
+
+  layout->addWidget(new QLabel("<b>Next touches</b> (would settle the registration)", this));
+  touches_ = makeTable({"#", "model point (m)", "array", "gain"}, this);
+  touches_->setObjectName("NextTouchesTable");
+  layout->addWidget(touches_, 1);
+  exportTouches_ = new QPushButton("Export next touches...", this);
+  exportTouches_->setToolTip("As JSON for the robot: the objects of transform.json's next_touches");
+  layout->addWidget(exportTouches_);
+  connect(exportTouches_, &QPushButton::clicked, this, &RegistrationPanel::exportNextTouchesRequested);
+
+  evaluation_ = new QGroupBox("Against ground truth", this);
+  evaluation_->setObjectName("EvaluationGroup");
+  auto* evaluationLayout = new QVBoxLayout(evaluation_);
+  evaluationText_ = new QLabel(evaluation_);
+  evaluationText_->setWordWrap(true);
+  evaluationText_->setTextFormat(Qt::RichText);
+  evaluationText_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  evaluationLayout->addWidget(evaluationText_);
+  evaluation_->setVisible(false);
+  layout->addWidget(evaluation_);
 
   layout->addWidget(new QLabel("<b>Point pairs</b> (event point, then model point)", this));
   pairs_ = new QTableWidget(0, 3, this);
@@ -120,7 +225,78 @@ RegistrationPanel::RegistrationPanel(Document* doc, ModelView* view, const Feedb
     connect(doc_, signal, this, &RegistrationPanel::refreshReport);
   connect(doc_, &Document::pairsChanged, this, &RegistrationPanel::refreshPairs);
   connect(doc_, &Document::transformChanged, this, &RegistrationPanel::refreshPairs);
+  for (auto signal : {&Document::scoreChanged, &Document::sessionChanged}) {
+    connect(doc_, signal, this, &RegistrationPanel::refreshHypotheses);
+    connect(doc_, signal, this, &RegistrationPanel::refreshEvaluation);
+  }
+  for (auto signal : {&Document::nextTouchesChanged, &Document::sessionChanged})
+    connect(doc_, signal, this, &RegistrationPanel::refreshNextTouches);
   refreshReport();
+  refreshHypotheses();
+  refreshNextTouches();
+  refreshEvaluation();
+}
+
+QString RegistrationPanel::evaluationText() const { return evaluationText_->text(); }
+
+void RegistrationPanel::refreshHypotheses() {
+  const RegistrationResult* s = doc_->hasSession() ? doc_->transformScore() : nullptr;
+  const DetectionResult* d = doc_->detection();
+  const int n = s ? static_cast<int>(s->hypotheses.size()) : 0;
+  hypotheses_->setRowCount(n);
+  if (n > 0 && d) {
+    const std::vector<Eigen::Vector3d> c = combinedEventCloud(d->clouds).points;
+    for (int k = 0; k < n; ++k) {
+      const PoseHypothesis& h = s->hypotheses[static_cast<std::size_t>(k)];
+      hypotheses_->setItem(k, 0, cell(QString::number(k + 1)));
+      hypotheses_->setItem(k, 1, cell(QString::number(std::sqrt(std::max(0.0, h.objective)) * 1000, 'f', 2)));
+      hypotheses_->setItem(k, 2, cell(QString::number(std::sqrt(std::max(0.0, h.cost)) * 1000, 'f', 2)));
+      hypotheses_->setItem(k, 3, cell(QString::number(h.inlierFraction * 100, 'f', 1)));
+      const double moved = k == 0 ? 0.0 : displacement(c, s->hypotheses.front().transform, h.transform);
+      hypotheses_->setItem(k, 4, cell(QString::number(moved * 1000, 'f', 1)));
+    }
+  }
+  useHypothesis_->setEnabled(n > 1);
+}
+
+bool RegistrationPanel::useHypothesis(int row) {
+  const RegistrationResult* s = doc_->transformScore();
+  if (!s || row < 0 || row >= static_cast<int>(s->hypotheses.size())) return false;
+  if (row == 0 && s->hypotheses.front().transform == doc_->transform()) return true;  // shown already
+  doc_->setTransform(s->hypotheses[static_cast<std::size_t>(row)].transform,
+                     QString("Choose hypothesis %1").arg(row + 1), "hypothesis");
+  feedback_->status(QString("Hypothesis %1 applied; Undo takes it back").arg(row + 1), 5000);
+  return true;
+}
+
+void RegistrationPanel::refreshNextTouches() {
+  const std::vector<NextTouch>& touches = doc_->nextTouches();
+  touches_->setRowCount(static_cast<int>(touches.size()));
+  for (std::size_t i = 0; i < touches.size(); ++i) {
+    const NextTouch& t = touches[i];
+    const int row = static_cast<int>(i);
+    touches_->setItem(row, 0, cell(QString::number(i + 1)));
+    touches_->setItem(row, 1, new QTableWidgetItem(QString("%1, %2, %3")
+                                                      .arg(t.modelPoint.x(), 0, 'f', 4)
+                                                      .arg(t.modelPoint.y(), 0, 'f', 4)
+                                                      .arg(t.modelPoint.z(), 0, 'f', 4)));
+    touches_->setItem(row, 2, new QTableWidgetItem(QString::fromStdString(t.array)));
+    // The separation of the hypotheses reads in mm; the information gain is a bare number.
+    touches_->setItem(row, 3, cell(t.gainKind == "hypothesis_separation_m"
+                                       ? QString("%1 mm apart").arg(t.gain * 1000, 0, 'f', 1)
+                                       : QString::number(t.gain, 'g', 3)));
+  }
+  exportTouches_->setEnabled(!touches.empty());
+}
+
+void RegistrationPanel::refreshEvaluation() {
+  const bool truth = doc_->hasSession() && doc_->session()->groundTruth && doc_->hasModel();
+  evaluation_->setVisible(truth);
+  if (!truth) return;
+  if (const RegistrationEvaluation* e = doc_->evaluation())
+    evaluationText_->setText(evaluationHtml(*e));
+  else
+    evaluationText_->setText("<i>computing ...</i>");
 }
 
 QString RegistrationPanel::reportText() const { return report_->text(); }
