@@ -49,10 +49,11 @@ TEST(Process, DensityCloudHasTheStatedFields) {
       "property double x\nproperty double y\nproperty double z\n"
       "property float nx\nproperty float ny\nproperty float nz\n"
       "property float F\nproperty int n_plus\nproperty int n_minus\n"
-      "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "property int evidence\nproperty float F_spread\n";  // issue 16, after the colours
   EXPECT_NE(header.find(properties), std::string::npos) << header;
   EXPECT_EQ(pcdFields(processedFolder() / "density.pcd"),
-            "x y z normal_x normal_y normal_z F n_plus n_minus red green blue");
+            "x y z normal_x normal_y normal_z F n_plus n_minus red green blue evidence F_spread");
 }
 
 TEST(Process, EventCloudsHaveTrialArrayTime) {
