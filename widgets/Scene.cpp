@@ -20,6 +20,7 @@
 #include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
+#include <vtkCoordinate.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
@@ -27,6 +28,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "model/ColorMap.h"
@@ -93,7 +95,142 @@ std::string lower(std::string s) {
   return s;
 }
 
+// The uncertainty layers (issue 16) in colours that neither the colour maps nor the event
+// colours use: orange for what the touches leave free, cyan for where to touch next, pale grey
+// for the other poses' events.
+constexpr double kUnconstrainedColor[3] = {1.00, 0.55, 0.05};
+constexpr double kNextTouchColor[3] = {0.10, 0.95, 1.00};
+constexpr double kHypothesisColor[3] = {0.80, 0.80, 0.84};
+
+// Shaded triangle geometry (tubes, cones, spheres) built by hand into one poly data per layer:
+// the scene links no filter modules beyond the sources.
+struct MeshBuilder {
+  Ptr<vtkPoints> points = Ptr<vtkPoints>::New();
+  Ptr<vtkFloatArray> normals = Ptr<vtkFloatArray>::New();
+  Ptr<vtkCellArray> polys = Ptr<vtkCellArray>::New();
+  static constexpr int kSides = 16;
+
+  MeshBuilder() {
+    points->SetDataTypeToDouble();
+    normals->SetName("normals");
+    normals->SetNumberOfComponents(3);
+  }
+  vtkIdType vertex(const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    const Eigen::Vector3f nf = n.normalized().cast<float>();
+    normals->InsertNextTypedTuple(nf.data());
+    return points->InsertNextPoint(p.data());
+  }
+  void triangle(vtkIdType a, vtkIdType b, vtkIdType c) {
+    const vtkIdType ids[3] = {a, b, c};
+    polys->InsertNextCell(3, ids);
+  }
+  static Eigen::Vector3d perpendicular(const Eigen::Vector3d& t) {
+    const Eigen::Vector3d other = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    return t.cross(other).normalized();
+  }
+  // A tube of `radius` along the polyline `path` (open ends), its rings kept from twisting by
+  // carrying the previous ring's frame along.
+  void tube(const std::vector<Eigen::Vector3d>& path, double radius) {
+    if (path.size() < 2) return;
+    Eigen::Vector3d u = perpendicular((path[1] - path[0]).normalized());
+    vtkIdType previous = -1;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const Eigen::Vector3d t =
+          (path[std::min(i + 1, path.size() - 1)] - path[i == 0 ? 0 : i - 1]).normalized();
+      u = (u - u.dot(t) * t).normalized();
+      const Eigen::Vector3d v = t.cross(u);
+      const vtkIdType first = points->GetNumberOfPoints();
+      for (int k = 0; k < kSides; ++k) {
+        const double a = 2 * M_PI * k / kSides;
+        const Eigen::Vector3d n = std::cos(a) * u + std::sin(a) * v;
+        vertex(path[i] + radius * n, n);
+      }
+      if (previous >= 0)
+        for (int k = 0; k < kSides; ++k) {
+          const int k1 = (k + 1) % kSides;
+          triangle(previous + k, previous + k1, first + k1);
+          triangle(previous + k, first + k1, first + k);
+        }
+      previous = first;
+    }
+  }
+  // A closed cone from a disc of `radius` at `base` to `tip`.
+  void cone(const Eigen::Vector3d& base, const Eigen::Vector3d& tip, double radius) {
+    const Eigen::Vector3d axis = (tip - base).normalized();
+    const Eigen::Vector3d u = perpendicular(axis), v = axis.cross(u);
+    const double slope = radius / std::max((tip - base).norm(), 1e-12);
+    const vtkIdType apex = vertex(tip, axis), centre = vertex(base, -axis);
+    const vtkIdType ring = points->GetNumberOfPoints();
+    for (int k = 0; k < kSides; ++k) {
+      const double a = 2 * M_PI * k / kSides;
+      const Eigen::Vector3d r = std::cos(a) * u + std::sin(a) * v;
+      vertex(base + radius * r, r + slope * axis);
+    }
+    const vtkIdType disc = points->GetNumberOfPoints();
+    for (int k = 0; k < kSides; ++k) {
+      const double a = 2 * M_PI * k / kSides;
+      vertex(base + radius * (std::cos(a) * u + std::sin(a) * v), -axis);
+    }
+    for (int k = 0; k < kSides; ++k) {
+      const int k1 = (k + 1) % kSides;
+      triangle(ring + k, ring + k1, apex);
+      triangle(disc + k1, disc + k, centre);
+    }
+  }
+  void arrow(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double radius) {
+    const double length = (to - from).norm();
+    if (!(length > 0)) return;
+    const Eigen::Vector3d dir = (to - from) / length;
+    const double head = std::min(0.35 * length, 6.0 * radius);
+    tube({from, to - head * dir}, radius);
+    cone(to - head * dir, to, 2.6 * radius);
+  }
+  void sphere(const Eigen::Vector3d& centre, double radius) {
+    constexpr int kRings = 10;
+    const vtkIdType first = points->GetNumberOfPoints();
+    for (int i = 0; i <= kRings; ++i) {
+      const double phi = M_PI * i / kRings;
+      for (int k = 0; k < kSides; ++k) {
+        const double a = 2 * M_PI * k / kSides;
+        const Eigen::Vector3d n(std::sin(phi) * std::cos(a), std::sin(phi) * std::sin(a), std::cos(phi));
+        vertex(centre + radius * n, n);
+      }
+    }
+    for (int i = 0; i < kRings; ++i)
+      for (int k = 0; k < kSides; ++k) {
+        const vtkIdType a = first + i * kSides + k, b = first + i * kSides + (k + 1) % kSides;
+        triangle(a, b, b + kSides);
+        triangle(a, b + kSides, a + kSides);
+      }
+  }
+  Ptr<vtkPolyData> polyData() const {
+    auto poly = Ptr<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetPolys(polys);
+    poly->GetPointData()->SetNormals(normals);
+    return poly;
+  }
+  bool empty() const { return points->GetNumberOfPoints() == 0; }
+};
+
+// "12 mm", "3.5 mm", "20°": what a range label says.
+std::string formatRange(UnconstrainedDirection::Type type, double range) {
+  char text[64];
+  if (type == UnconstrainedDirection::Type::Rotation)
+    std::snprintf(text, sizeof text, range < 10 ? "turn \xC2\xB1%.1f\xC2\xB0" : "turn \xC2\xB1%.0f\xC2\xB0", range);
+  else
+    std::snprintf(text, sizeof text, range * 1000 < 10 ? "slide \xC2\xB1%.1f mm" : "slide \xC2\xB1%.0f mm",
+                  range * 1000);
+  return text;
+}
+
 }  // namespace
+
+std::string unconstrainedLabel(const UnconstrainedDirection& d) {
+  const bool rotation = d.type == UnconstrainedDirection::Type::Rotation;
+  if (!d.range) return rotation ? "free turn" : "free slide";
+  return formatRange(d.type, *d.range);
+}
 
 const std::vector<SceneLayer>& allLayers() {
   static const std::vector<SceneLayer> all = {
@@ -127,7 +264,9 @@ const char* layerName(SceneLayer layer) {
 std::set<SceneLayer> defaultLayers() {
   return {SceneLayer::Model, SceneLayer::T,     SceneLayer::APlus,    SceneLayer::AMinus,
           SceneLayer::Functional, SceneLayer::Peak, SceneLayer::Pairs, SceneLayer::ScalarBar,
-          SceneLayer::Legend};
+          SceneLayer::Legend,
+          // What registration is unsure of is shown by default; a confident result has none.
+          SceneLayer::Unconstrained, SceneLayer::NextTouches, SceneLayer::Hypotheses};
 }
 
 std::set<SceneLayer> parseLayers(const std::string& list) {
@@ -159,6 +298,21 @@ std::set<SceneLayer> parseLayers(const std::string& list) {
   return out;
 }
 
+const char* toString(ColorBy c) {
+  switch (c) {
+    case ColorBy::F: return "F";
+    case ColorBy::Evidence: return "evidence";
+    case ColorBy::Spread: return "spread";
+  }
+  return "?";
+}
+
+ColorBy colorByFromString(const std::string& s) {
+  for (ColorBy c : {ColorBy::F, ColorBy::Evidence, ColorBy::Spread})
+    if (lower(s) == lower(toString(c))) return c;
+  throw Error("colour by '" + s + "': expected F, evidence or spread");
+}
+
 void SceneStyle::validate() const {
   ColorMap::byName(colorMap);  // throws for an unknown name
   if (!(pointSize > 0) || !(eventPointSize > 0) || !std::isfinite(pointSize) ||
@@ -182,12 +336,39 @@ struct Scene::Internals {
   Ptr<vtkAxesActor> axes;
   Ptr<vtkLegendBoxActor> legend;
   Ptr<vtkActor> selection;
+  // The uncertainty layers: one mesh or point actor each, and their labels (2D text in the
+  // overlay, placed at a world point of the main renderer, so points never cover a label).
+  Ptr<vtkActor> unconstrained, nextTouches, hypotheses;
+  // The same meshes again in the overlay, half transparent: where the cloud hides an arrow
+  // (a slide runs through the model) it still shows through, faint.
+  Ptr<vtkActor> unconstrainedGhost, nextTouchesGhost;
+  std::vector<Ptr<vtkTextActor>> unconstrainedLabels, touchLabels;
   std::vector<Eigen::Vector3d> selectionPoints;
   Ptr<vtkLookupTable> lut = Ptr<vtkLookupTable>::New();
   std::string coloredWith;  // colour map and range of the model's current colours
   std::pair<double, double> coloredRange{0, 0};
 
+  // The values the model is coloured by; empty when that colouring is not known.
+  const std::vector<float>& colorValues() const {
+    switch (style.colorBy) {
+      case ColorBy::Evidence: return content.evidence;
+      case ColorBy::Spread: return content.spread;
+      case ColorBy::F: break;
+    }
+    return content.F;
+  }
+  // A colouring other than F with no data: every point grey and the bar says so.
+  bool colorUnavailable() const { return style.colorBy != ColorBy::F && colorValues().empty(); }
+
   std::pair<double, double> range() const {
+    if (style.colorBy != ColorBy::F) {
+      // Evidence and spread start at zero (nothing known, no change) and end at the largest
+      // value, so the least- and most-affected points take the map's ends; 0..1 when all are 0.
+      double hi = 0;
+      for (float v : colorValues())
+        if (!std::isnan(v)) hi = std::max(hi, static_cast<double>(v));
+      return {0.0, hi > 0 ? hi : 1.0};
+    }
     if (style.range) return *style.range;
     double hi = 0;
     for (float f : content.F)
@@ -207,6 +388,7 @@ struct Scene::Internals {
       if (prop) renderer->RemoveViewProp(prop);
     for (vtkProp* prop : {static_cast<vtkProp*>(scalarBar), static_cast<vtkProp*>(legend)})
       if (prop) overlay->RemoveViewProp(prop);
+    clearUncertainty();
     model = surface = t = aPlus = aMinus = functional = peak = pairs = nullptr;
     scalarBar = nullptr;
     axes = nullptr;
@@ -223,15 +405,19 @@ struct Scene::Internals {
     rgb->SetName("colors");
     rgb->SetNumberOfComponents(3);
     rgb->SetNumberOfTuples(static_cast<vtkIdType>(content.model.size()));
-    const bool density = !content.F.empty();
+    // F not yet computed: the plain model. Evidence or spread not known: all no-evidence grey.
+    const std::vector<float>& values = colorValues();
+    const bool plain = style.colorBy == ColorBy::F && values.empty();
+    const bool unavailable = colorUnavailable();
     const auto [lo, hi] = range();
     for (std::size_t i = 0; i < content.model.size(); ++i) {
-      const Rgb c = density ? map.at((content.F[i] - lo) / (hi - lo))  // NaN stays NaN: grey
-                            : Rgb{kPlainModel[0], kPlainModel[1], kPlainModel[2]};
+      const Rgb c = plain         ? Rgb{kPlainModel[0], kPlainModel[1], kPlainModel[2]}
+                    : unavailable ? ColorMap::kNoEvidence
+                                  : map.at((values[i] - lo) / (hi - lo));  // NaN stays NaN: grey
       rgb->SetTypedTuple(static_cast<vtkIdType>(i), c.data());
     }
     modelPoly->GetPointData()->SetScalars(rgb);
-    coloredWith = style.colorMap;
+    coloredWith = colorKey();
     coloredRange = {lo, hi};
     // The scalar bar's table: the same map sampled at 256 steps over the same range.
     lut->SetNumberOfTableValues(256);
@@ -244,6 +430,8 @@ struct Scene::Internals {
                      ColorMap::kNoEvidence[2] / 255.0, 1.0);
     lut->Modified();
   }
+
+  std::string colorKey() const { return style.colorMap + "/" + toString(style.colorBy); }
 
   Ptr<vtkActor> eventActor(const std::vector<Eigen::Vector3d>& pts, const double color[3]) {
     if (pts.empty()) return nullptr;
@@ -369,8 +557,136 @@ struct Scene::Internals {
       cap->GetTextActor()->SetTextScaleModeToNone();
     }
     renderer->AddActor(axes);
+    buildUncertainty();
     buildSelection();
     applyStyle();
+  }
+
+  void clearUncertainty() {
+    for (vtkActor* a : {unconstrained.Get(), nextTouches.Get(), hypotheses.Get()})
+      if (a) renderer->RemoveActor(a);
+    for (auto* labels : {&unconstrainedLabels, &touchLabels}) {
+      for (const auto& label : *labels) overlay->RemoveViewProp(label);
+      labels->clear();
+    }
+    for (vtkActor* a : {unconstrainedGhost.Get(), nextTouchesGhost.Get()})
+      if (a) overlay->RemoveActor(a);
+    unconstrained = nextTouches = hypotheses = unconstrainedGhost = nextTouchesGhost = nullptr;
+  }
+
+  Ptr<vtkActor> meshActor(const MeshBuilder& mesh, const double* color) {
+    if (mesh.empty()) return nullptr;
+    auto actor = actorFor(mesh.polyData());
+    actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+    actor->GetProperty()->SetAmbient(0.45);
+    actor->GetProperty()->SetDiffuse(0.65);
+    actor->GetProperty()->SetSpecular(0.15);
+    renderer->AddActor(actor);
+    return actor;
+  }
+
+  // The overlay clears the depth buffer and shares the camera: drawn there, the mesh is never
+  // hidden.
+  Ptr<vtkActor> ghostOf(vtkActor* actor) {
+    if (!actor) return nullptr;
+    auto ghost = Ptr<vtkActor>::New();
+    ghost->SetMapper(actor->GetMapper());
+    ghost->GetProperty()->DeepCopy(actor->GetProperty());
+    ghost->GetProperty()->SetOpacity(0.4);
+    overlay->AddActor(ghost);
+    return ghost;
+  }
+
+  // A label at a model-frame point: bold text on a dark backdrop, a fixed pixel size whatever
+  // the viewport, in the overlay so that the cloud cannot cover it.
+  Ptr<vtkTextActor> label(const std::string& text, const Eigen::Vector3d& at, const double* color,
+                          int fontSize) {
+    auto actor = Ptr<vtkTextActor>::New();
+    actor->SetInput(text.c_str());
+    actor->SetTextScaleModeToNone();
+    actor->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+    actor->GetPositionCoordinate()->SetViewport(renderer);
+    actor->GetPositionCoordinate()->SetValue(at.x(), at.y(), at.z());
+    vtkTextProperty* p = actor->GetTextProperty();
+    p->SetFontFamilyToArial();
+    p->SetFontSize(fontSize);
+    p->SetBold(true);
+    p->SetShadow(false);
+    p->SetColor(color[0], color[1], color[2]);
+    p->SetBackgroundColor(0.05, 0.05, 0.06);
+    p->SetBackgroundOpacity(0.75);
+    p->SetJustificationToCentered();
+    p->SetVerticalJustificationToCentered();
+    overlay->AddViewProp(actor);
+    return actor;
+  }
+
+  // Arrows for free translations, arcs for free rotations, numbered approach arrows for the next
+  // touches, and the other poses' events: sized from the model, so they read at any scale.
+  void buildUncertainty() {
+    clearUncertainty();
+    const SceneContent& c = content;
+    const double size = modelSize();
+    const Eigen::AlignedBox3d box = c.model.bounds();
+    const Eigen::Vector3d centre = box.isEmpty() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : Eigen::Vector3d(box.center());
+    MeshBuilder free;
+    for (const UnconstrainedDirection& d : c.unconstrained) {
+      const Eigen::Vector3d axis = d.axis.normalized();
+      if (!axis.allFinite()) continue;
+      const double shaft = 0.007 * size;
+      if (d.type == UnconstrainedDirection::Type::Translation) {
+        // Free either way: a double arrow through the model's centre.
+        const double half = 0.38 * size;
+        free.arrow(centre, centre + half * axis, shaft);
+        free.arrow(centre, centre - half * axis, shaft);
+        unconstrainedLabels.push_back(label(unconstrainedLabel(d), centre + (half + 0.06 * size) * axis,
+                                            kUnconstrainedColor, 18));
+      } else {
+        // Three quarters of a circle about the axis, with a head showing the sense.
+        const double radius = 0.3 * size;
+        const Eigen::Vector3d u = MeshBuilder::perpendicular(axis), v = axis.cross(u);
+        std::vector<Eigen::Vector3d> arc;
+        constexpr int kSteps = 54;
+        for (int i = 0; i <= kSteps; ++i) {
+          const double a = 1.5 * M_PI * i / kSteps;
+          arc.push_back(d.point + radius * (std::cos(a) * u + std::sin(a) * v));
+        }
+        const Eigen::Vector3d end = arc.back(), tangent = (arc.back() - arc[kSteps - 1]).normalized();
+        const double head = 6.0 * shaft;
+        arc.back() = end - 0.5 * head * tangent;
+        free.tube(arc, shaft);
+        free.cone(end - 0.5 * head * tangent, end + 0.5 * head * tangent, 2.6 * shaft);
+        unconstrainedLabels.push_back(
+            label(unconstrainedLabel(d), d.point + 1.15 * radius * u, kUnconstrainedColor, 18));
+      }
+    }
+    unconstrained = meshActor(free, kUnconstrainedColor);
+    unconstrainedGhost = ghostOf(unconstrained);
+    MeshBuilder touches;
+    // The approach is drawn over a fifth of the model's size (the robot's standoff is several
+    // centimetres, too long for a small tool and invisible on a large one).
+    const double approach = 0.2 * size;
+    for (std::size_t i = 0; i < c.nextTouches.size(); ++i) {
+      const NextTouch& t = c.nextTouches[i];
+      const Eigen::Vector3d n = t.modelNormal.normalized();
+      if (!t.modelPoint.allFinite() || !n.allFinite()) continue;
+      touches.sphere(t.modelPoint, 0.012 * size);
+      const Eigen::Vector3d start = t.modelPoint + approach * n;
+      touches.arrow(start, t.modelPoint + 0.012 * size * n, 0.005 * size);
+      touchLabels.push_back(label(std::to_string(i + 1), start + 0.035 * size * n, kNextTouchColor, 20));
+    }
+    nextTouches = meshActor(touches, kNextTouchColor);
+    nextTouchesGhost = ghostOf(nextTouches);
+    std::vector<Eigen::Vector3d> others;
+    for (const auto& cloud : c.hypothesisEvents) others.insert(others.end(), cloud.begin(), cloud.end());
+    if (!others.empty()) {
+      hypotheses = actorFor(pointsPolyData(others));
+      hypotheses->GetProperty()->SetColor(kHypothesisColor[0], kHypothesisColor[1], kHypothesisColor[2]);
+      hypotheses->GetProperty()->SetRenderPointsAsSpheres(true);
+      hypotheses->GetProperty()->SetOpacity(0.45);
+      hypotheses->GetProperty()->SetLighting(false);
+      renderer->AddActor(hypotheses);
+    }
   }
 
   void buildPairs() {
@@ -413,6 +729,10 @@ struct Scene::Internals {
   // its text with the viewport): placed again before every render.
   std::size_t legendEntries = 0;
   void placeLegend() {
+    // The labels' world points go through the main renderer's camera (it may have been swapped
+    // in since they were made).
+    for (auto* labels : {&unconstrainedLabels, &touchLabels})
+      for (const auto& l : *labels) l->GetPositionCoordinate()->SetViewport(renderer);
     if (!legend) return;
     const int* size = renderer->GetSize();
     const double h = size[1] > 0 ? size[1] : 600.0, w = size[0] > 0 ? size[0] : 800.0;
@@ -422,6 +742,19 @@ struct Scene::Internals {
     legend->GetPositionCoordinate()->SetValue(0.01, 0.985 - entryH * legendEntries);
     legend->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
     legend->GetPosition2Coordinate()->SetValue(width, entryH * legendEntries);
+  }
+
+  std::string scalarBarTitle() const {
+    std::string title = style.scalarBarTitle;
+    if (title.empty()) {
+      switch (style.colorBy) {
+        case ColorBy::F: title = "P(actuation)"; break;
+        case ColorBy::Evidence: title = "evidence n+ + n-"; break;
+        case ColorBy::Spread: title = "F range over hypotheses"; break;
+      }
+    }
+    if (colorUnavailable()) title += " (not available)";
+    return title;
   }
 
   const double* peakColor() const {
@@ -452,12 +785,28 @@ struct Scene::Internals {
     if (c.peak) add("density peak (estimate)", peakColor(), SceneLayer::Peak);
     if (!c.pairs.empty())
       add("point pairs (" + std::to_string(c.pairs.size()) + ")", kPairColor, SceneLayer::Pairs);
-    std::size_t noEvidence = 0;
-    for (float f : c.F) noEvidence += std::isnan(f) ? 1 : 0;
-    if (noEvidence > 0) {
-      const double grey[3] = {ColorMap::kNoEvidence[0] / 255.0, ColorMap::kNoEvidence[1] / 255.0,
-                              ColorMap::kNoEvidence[2] / 255.0};
-      add("no evidence (" + std::to_string(noEvidence) + " points)", grey, SceneLayer::Model);
+    if (!c.unconstrained.empty())
+      add("free motion (" + std::to_string(c.unconstrained.size()) + ")", kUnconstrainedColor,
+          SceneLayer::Unconstrained);
+    if (!c.nextTouches.empty())
+      add("next touches (" + std::to_string(c.nextTouches.size()) + ")", kNextTouchColor,
+          SceneLayer::NextTouches);
+    if (!c.hypothesisEvents.empty())
+      add("other poses' events (" + std::to_string(c.hypothesisEvents.size()) + ")", kHypothesisColor,
+          SceneLayer::Hypotheses);
+    // The grey points of the colouring shown: no evidence for F, undefined for the spread.
+    std::size_t grey = 0;
+    if (colorUnavailable())
+      grey = c.model.size();
+    else
+      for (float f : colorValues()) grey += std::isnan(f) ? 1 : 0;
+    if (grey > 0) {
+      const double g[3] = {ColorMap::kNoEvidence[0] / 255.0, ColorMap::kNoEvidence[1] / 255.0,
+                           ColorMap::kNoEvidence[2] / 255.0};
+      const char* what = colorUnavailable()                 ? "not available"
+                         : style.colorBy == ColorBy::Spread ? "spread undefined"
+                                                            : "no evidence";
+      add(std::string(what) + " (" + std::to_string(grey) + " points)", g, SceneLayer::Model);
     }
     if (entries.empty()) return;
     legend = Ptr<vtkLegendBoxActor>::New();
@@ -491,8 +840,9 @@ struct Scene::Internals {
 
   void applyStyle() {
     const SceneStyle& s = style;
-    if (modelPoly && (coloredWith != s.colorMap || coloredRange != range())) colorModel();
-    const bool density = !content.F.empty();
+    if (modelPoly && (coloredWith != colorKey() || coloredRange != range())) colorModel();
+    // Evidence and spread always show a bar: their values, or that they are not available.
+    const bool density = !content.F.empty() || s.colorBy != ColorBy::F;
     auto show = [&](vtkProp* prop, SceneLayer layer) {
       if (prop) prop->SetVisibility(s.layers.count(layer) > 0);
     };
@@ -506,10 +856,20 @@ struct Scene::Internals {
     if (peak) peak->GetProperty()->SetColor(peakColor()[0], peakColor()[1], peakColor()[2]);
     show(pairs, SceneLayer::Pairs);
     show(axes, SceneLayer::Axes);
+    show(unconstrained, SceneLayer::Unconstrained);
+    show(unconstrainedGhost, SceneLayer::Unconstrained);
+    show(nextTouchesGhost, SceneLayer::NextTouches);
+    for (const auto& l : unconstrainedLabels) show(l, SceneLayer::Unconstrained);
+    show(nextTouches, SceneLayer::NextTouches);
+    for (const auto& l : touchLabels) show(l, SceneLayer::NextTouches);
+    show(hypotheses, SceneLayer::Hypotheses);
+    if (hypotheses) hypotheses->GetProperty()->SetPointSize(static_cast<float>(0.7 * s.eventPointSize));
     if (scalarBar) {
       // A colour scale with nothing coloured by it would mislead.
       scalarBar->SetVisibility(density && model && s.layers.count(SceneLayer::ScalarBar) > 0);
-      scalarBar->SetTitle(s.scalarBarTitle.empty() ? "P(actuation)" : s.scalarBarTitle.c_str());
+      scalarBar->SetTitle(scalarBarTitle().c_str());
+      // Evidence counts events: whole numbers once the range allows.
+      scalarBar->SetLabelFormat(s.colorBy == ColorBy::Evidence && range().second >= 5 ? "%.0f" : "%.2f");
     }
     if (model) model->GetProperty()->SetPointSize(static_cast<float>(s.pointSize));
     for (vtkActor* a : {t.Get(), aPlus.Get(), aMinus.Get()})
@@ -556,6 +916,8 @@ Scene::Scene() : d_(std::make_unique<Internals>()) {
   d_->overlay->SetLayer(1);
   d_->overlay->InteractiveOff();
   d_->overlay->SetUseFXAA(false);
+  // The overlay's 3D props (the uncertainty layers' ghosts) are seen through the main camera.
+  d_->overlay->SetActiveCamera(d_->renderer->GetActiveCamera());
   auto place = vtkSmartPointer<vtkCallbackCommand>::New();
   place->SetClientData(d_.get());
   place->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
@@ -567,10 +929,37 @@ Scene::Scene() : d_(std::make_unique<Internals>()) {
 
 Scene::~Scene() = default;
 
+namespace {
+
+void checkPerPoint(const std::vector<float>& values, std::size_t points, const char* what) {
+  if (!values.empty() && values.size() != points)
+    throw Error("scene: " + std::to_string(values.size()) + " values of " + what + " for " +
+                std::to_string(points) + " model points");
+}
+
+void checkUncertainty(const std::vector<UnconstrainedDirection>& unconstrained,
+                      const std::vector<NextTouch>& touches,
+                      const std::vector<std::vector<Eigen::Vector3d>>& hypothesisEvents) {
+  for (std::size_t i = 0; i < unconstrained.size(); ++i)
+    if (!unconstrained[i].axis.allFinite() || !(unconstrained[i].axis.norm() > 0) ||
+        !unconstrained[i].point.allFinite())
+      throw Error("scene: unconstrained direction " + std::to_string(i) +
+                  " needs a finite, non-zero axis and a finite point");
+  for (std::size_t i = 0; i < touches.size(); ++i)
+    if (!touches[i].modelPoint.allFinite() || !touches[i].modelNormal.allFinite() ||
+        !(touches[i].modelNormal.norm() > 0))
+      throw Error("scene: next touch " + std::to_string(i + 1) +
+                  " needs a finite point and a finite, non-zero normal");
+  for (const auto& cloud : hypothesisEvents) checkFinite(cloud, "hypothesis event");
+}
+
+}  // namespace
+
 void Scene::setContent(SceneContent content) {
-  if (!content.F.empty() && content.F.size() != content.model.size())
-    throw Error("scene: " + std::to_string(content.F.size()) + " values of F for " +
-                std::to_string(content.model.size()) + " model points");
+  checkPerPoint(content.F, content.model.size(), "F");
+  checkPerPoint(content.evidence, content.model.size(), "evidence");
+  checkPerPoint(content.spread, content.model.size(), "spread");
+  checkUncertainty(content.unconstrained, content.nextTouches, content.hypothesisEvents);
   checkFinite(content.model.points, "model");
   checkFinite(content.T, "T");
   checkFinite(content.aPlus, "A+");
@@ -602,12 +991,19 @@ void Scene::setEvents(std::vector<Eigen::Vector3d> T, std::vector<Eigen::Vector3
 }
 
 void Scene::setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak) {
+  setDensity(std::move(F), peak, {}, {});
+}
+
+void Scene::setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak,
+                       std::vector<float> evidence, std::vector<float> spread) {
   SceneContent& c = d_->content;
-  if (!F.empty() && F.size() != c.model.size())
-    throw Error("scene: " + std::to_string(F.size()) + " values of F for " +
-                std::to_string(c.model.size()) + " model points");
+  checkPerPoint(F, c.model.size(), "F");
+  checkPerPoint(evidence, c.model.size(), "evidence");
+  checkPerPoint(spread, c.model.size(), "spread");
   if (peak && !peak->allFinite()) throw Error("scene: the peak is not finite");
   c.F = std::move(F);
+  c.evidence = std::move(evidence);
+  c.spread = std::move(spread);
   c.peak = peak;
   d_->colorModel();
   if (d_->modelPoly) d_->modelPoly->Modified();
@@ -615,6 +1011,18 @@ void Scene::setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak
   d_->peak = nullptr;
   if (c.peak) d_->peak = d_->marker(*c.peak, d_->markerRadius() * 1.5, d_->peakColor());
   d_->applyStyle();  // visibility, the peak's colour, the legend's counts
+}
+
+void Scene::setUncertainty(std::vector<UnconstrainedDirection> unconstrained,
+                           std::vector<NextTouch> nextTouches,
+                           std::vector<std::vector<Eigen::Vector3d>> hypothesisEvents) {
+  checkUncertainty(unconstrained, nextTouches, hypothesisEvents);
+  SceneContent& c = d_->content;
+  c.unconstrained = std::move(unconstrained);
+  c.nextTouches = std::move(nextTouches);
+  c.hypothesisEvents = std::move(hypothesisEvents);
+  d_->buildUncertainty();
+  d_->applyStyle();  // visibility, the legend's entries
 }
 
 void Scene::setStyle(const SceneStyle& style) {
@@ -646,6 +1054,14 @@ Eigen::AlignedBox3d Scene::bounds() const {
     for (const auto& p : c.pairs) {
       box.extend(p.source);
       box.extend(p.target);
+    }
+  if (layers.count(SceneLayer::Hypotheses))
+    for (const auto& cloud : c.hypothesisEvents) extend(cloud, SceneLayer::Hypotheses);
+  // The approach arrows stand off the surface (buildUncertainty: a fifth of the model's size).
+  if (layers.count(SceneLayer::NextTouches))
+    for (const auto& t : c.nextTouches) {
+      box.extend(t.modelPoint);
+      box.extend(t.modelPoint + 0.2 * d_->modelSize() * t.modelNormal.normalized());
     }
   // Nothing visible: frame the model anyway, so that toggling layers never loses the camera.
   if (box.isEmpty()) box = c.model.bounds();
@@ -691,11 +1107,20 @@ std::size_t Scene::shownPoints(SceneLayer layer) const {
     case SceneLayer::Peak: return c.peak ? 1 : 0;
     case SceneLayer::Pairs: return 2 * c.pairs.size();
     case SceneLayer::Surface: return c.surface ? c.surface->vertices.size() : 0;
+    // The uncertainty layers count what they draw: directions, touches, hypothesis points.
+    case SceneLayer::Unconstrained: return c.unconstrained.size();
+    case SceneLayer::NextTouches: return c.nextTouches.size();
+    case SceneLayer::Hypotheses: {
+      std::size_t n = 0;
+      for (const auto& cloud : c.hypothesisEvents) n += cloud.size();
+      return n;
+    }
     default: return 0;
   }
 }
 
 std::pair<double, double> Scene::colorRange() const { return d_->range(); }
+std::string Scene::scalarBarTitle() const { return d_->scalarBarTitle(); }
 
 void Scene::setSelection(const std::vector<Eigen::Vector3d>& points) {
   checkFinite(points, "selected");

@@ -38,7 +38,11 @@ const std::vector<SceneLayer>& allLayers();
 // A comma-separated list of names (case-insensitive; "all" for every layer). Throws Error naming
 // an unknown layer and listing the known ones.
 std::set<SceneLayer> parseLayers(const std::string& list);
-std::set<SceneLayer> defaultLayers();  // everything but the surface and the axes
+// Everything but the surface and the axes: the uncertainty layers included (empty, so invisible,
+// for a confident result).
+std::set<SceneLayer> defaultLayers();
+// The label of a free direction: "slide ±12 mm", "free slide" (range unset), "turn ±20°", "free turn".
+std::string unconstrainedLabel(const UnconstrainedDirection& direction);
 
 // What the scene shows, in the model frame (metres).
 struct SceneContent {
@@ -55,7 +59,8 @@ struct SceneContent {
   std::vector<NextTouch> nextTouches;      // modelPoint, modelNormal; numbered 1.. in this order
   // The event cloud C as each hypothesis other than the best places it (hypotheses[1..]).
   std::vector<std::vector<Eigen::Vector3d>> hypothesisEvents;
-  // Per model point, for the other colourings; empty: not known (that colouring shows nothing).
+  // Per model point, for the other colourings; empty: not known (that colouring shows every
+  // point in the no-evidence grey and the scalar bar says "(not available)").
   std::vector<float> evidence;             // n+ + n- within d
   std::vector<float> spread;               // max - min of F over the hypotheses; NaN: undefined
 };
@@ -74,11 +79,13 @@ struct SceneStyle {
   double surfaceOpacity = 0.35;
   std::set<SceneLayer> layers = defaultLayers();
   ColorBy colorBy = ColorBy::F;
-  // Empty: named after colorBy ("P(actuation)", "evidence n+ + n-", "F range over hypotheses").
+  // Empty: named after colorBy ("P(actuation)", "evidence n+ + n-", "F range over hypotheses");
+  // either way " (not available)" is added when the colouring has no data.
   std::string scalarBarTitle;
   // F values mapped to the ends of the colour map. Unset: 0 to the largest F rounded up to a
   // tenth, so that a session whose F peaks at 0.4 still shows its hot region; the scalar bar
-  // always labels the range in use. {0, 1} shows F as an absolute probability.
+  // always labels the range in use. {0, 1} shows F as an absolute probability. Only for F:
+  // evidence and spread always span 0 to their largest value (0 to 1 when that is 0).
   std::optional<std::pair<double, double>> range;
   SceneBackground background = SceneBackground::Dark;
   // Throws Error for an unknown colour map or sizes that are not positive.
@@ -102,10 +109,12 @@ class Scene {
   // A new density for the same model (a new d, or the events moved): recolours the points and
   // moves the peak marker without rebuilding the rest. Throws Error when F's size differs.
   void setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak);
-  // The same with the evidence and spread colourings (SceneContent::evidence, spread).
+  // The same with the evidence and spread colourings (SceneContent::evidence, spread); the
+  // overload above clears them (they belong to the density they came with).
   void setDensity(std::vector<float> F, std::optional<Eigen::Vector3d> peak,
                   std::vector<float> evidence, std::vector<float> spread);
   // New unconstrained directions, next touches and hypothesis clouds: rebuilds only their actors.
+  // Throws Error for a non-finite point or a zero axis or normal.
   void setUncertainty(std::vector<UnconstrainedDirection> unconstrained,
                       std::vector<NextTouch> nextTouches,
                       std::vector<std::vector<Eigen::Vector3d>> hypothesisEvents);
@@ -122,9 +131,14 @@ class Scene {
   CameraSpec camera() const;
 
   // Number of points drawn per layer (0 for hidden or empty layers): what a test can check
-  // without reading pixels.
+  // without reading pixels. Unconstrained: directions; NextTouches: touches; Hypotheses: the
+  // points of all the other hypotheses' event clouds.
   std::size_t shownPoints(SceneLayer layer) const;
-  // The F range the colours span now (SceneStyle::range, or the automatic one).
+  // The scalar bar's title as drawn (SceneStyle::scalarBarTitle or the colouring's name, with
+  // " (not available)" when the colouring has no data).
+  std::string scalarBarTitle() const;
+  // The range the colours span now, of the current colouring (for F: SceneStyle::range or the
+  // automatic one; evidence and spread: 0 to their largest value, or 0..1).
   std::pair<double, double> colorRange() const;
 
   // Points drawn highlighted over the rest (the selected trial's events); cheap to change.

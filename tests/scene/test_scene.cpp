@@ -216,6 +216,225 @@ TEST_F(Rendered, SameSceneSameBytes) {
   EXPECT_TRUE(a.rgb == b.rgb);
 }
 
+// Issue 16: what registration is unsure of, drawn in the model frame.
+SceneContent uncertain() {
+  SceneContent c = thirds(0.1);
+  UnconstrainedDirection slide;
+  slide.type = UnconstrainedDirection::Type::Translation;
+  slide.axis = Eigen::Vector3d::UnitX();
+  slide.range = 0.012;
+  UnconstrainedDirection turn;
+  turn.type = UnconstrainedDirection::Type::Rotation;
+  turn.axis = Eigen::Vector3d::UnitZ();
+  turn.point = Eigen::Vector3d(0.5, 0.5, 0);
+  c.unconstrained = {slide, turn};
+  NextTouch a, b, t3;
+  a.modelPoint = {0.2, 0.2, 0};
+  b.modelPoint = {0.8, 0.2, 0};
+  t3.modelPoint = {0.5, 0.8, 0};
+  c.nextTouches = {a, b, t3};
+  c.hypothesisEvents = {{{0.1, 0.1, 0.1}, {0.2, 0.1, 0.1}}, {{0.3, 0.3, 0.1}, {0.4, 0.3, 0.1}, {0.5, 0.3, 0.1}}};
+  return c;
+}
+
+TEST(SceneUncertainty, LayersCountDirectionsTouchesAndHypothesisPoints) {
+  Scene scene;
+  scene.setContent(uncertain());
+  // Shown by default: a confident result has none, an unsure one says so.
+  EXPECT_EQ(scene.shownPoints(SceneLayer::Unconstrained), 2u);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::NextTouches), 3u);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::Hypotheses), 5u);
+  SceneStyle s;
+  s.layers = {SceneLayer::Model, SceneLayer::NextTouches};
+  scene.setStyle(s);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::Unconstrained), 0u);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::Hypotheses), 0u);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::NextTouches), 3u);
+  // The approach arrows stand off the surface: the view frames them.
+  EXPECT_GT(scene.bounds().max().z(), 0.1);
+  // New uncertainty without a new model.
+  scene.setStyle(SceneStyle{});
+  scene.setUncertainty({}, {uncertain().nextTouches[0]}, {});
+  EXPECT_EQ(scene.shownPoints(SceneLayer::Unconstrained), 0u);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::NextTouches), 1u);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::Hypotheses), 0u);
+  EXPECT_EQ(scene.shownPoints(SceneLayer::Model), scene.content().model.size());
+  // A zero normal or a non-finite point is refused.
+  NextTouch bad;
+  bad.modelNormal = Eigen::Vector3d::Zero();
+  EXPECT_THROW(scene.setUncertainty({}, {bad}, {}), Error);
+  EXPECT_THROW(scene.setUncertainty({}, {}, {{{0, std::nan(""), 0}}}), Error);
+}
+
+TEST(SceneUncertainty, LabelsSayTheRange) {
+  UnconstrainedDirection d;
+  d.type = UnconstrainedDirection::Type::Translation;
+  EXPECT_EQ(unconstrainedLabel(d), "free slide");
+  d.range = 0.012;
+  EXPECT_EQ(unconstrainedLabel(d), "slide \xC2\xB1" "12 mm");
+  d.range = 0.0035;
+  EXPECT_EQ(unconstrainedLabel(d), "slide \xC2\xB1" "3.5 mm");
+  d.type = UnconstrainedDirection::Type::Rotation;
+  d.range.reset();
+  EXPECT_EQ(unconstrainedLabel(d), "free turn");
+  d.range = 20.0;
+  EXPECT_EQ(unconstrainedLabel(d), "turn \xC2\xB1" "20\xC2\xB0");
+}
+
+TEST(SceneLayers, NewLayerNamesParse) {
+  EXPECT_EQ(parseLayers("unconstrained,Next-Touches,hypotheses"),
+            (std::set<SceneLayer>{SceneLayer::Unconstrained, SceneLayer::NextTouches,
+                                  SceneLayer::Hypotheses}));
+  for (SceneLayer l : {SceneLayer::Unconstrained, SceneLayer::NextTouches, SceneLayer::Hypotheses})
+    EXPECT_TRUE(defaultLayers().count(l)) << layerName(l);
+  try {
+    parseLayers("next_touches");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("next-touches"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SceneColorBy, NamesAndErrors) {
+  for (ColorBy c : {ColorBy::F, ColorBy::Evidence, ColorBy::Spread})
+    EXPECT_EQ(colorByFromString(toString(c)), c);
+  EXPECT_EQ(colorByFromString("EVIDENCE"), ColorBy::Evidence);
+  EXPECT_EQ(colorByFromString("f"), ColorBy::F);
+  try {
+    colorByFromString("density");
+    FAIL();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'density'"), std::string::npos) << what;
+    EXPECT_NE(what.find("F, evidence or spread"), std::string::npos) << what;
+  }
+}
+
+// Evidence 0..3 cycling, spread a ramp with NaN every fifth point.
+SceneContent withEvidenceAndSpread() {
+  SceneContent c = thirds(0.1);
+  for (std::size_t i = 0; i < c.model.size(); ++i) {
+    c.evidence.push_back(static_cast<float>(i % 4) * 2.5f);  // 0, 2.5, 5, 7.5
+    c.spread.push_back(i % 5 == 0 ? std::nanf("") : 0.003f * static_cast<float>(i));
+  }
+  return c;
+}
+
+TEST(SceneColorBy, RangeAndTitleFollowTheColouring) {
+  Scene scene;
+  SceneContent c = withEvidenceAndSpread();
+  float maxSpread = 0;
+  for (std::size_t i = 0; i < c.model.size(); ++i)
+    if (i % 5 != 0) maxSpread = std::max(maxSpread, 0.003f * static_cast<float>(i));
+  scene.setContent(c);
+  SceneStyle s;
+  s.range = std::make_pair(0.2, 0.6);  // for F only
+  scene.setStyle(s);
+  EXPECT_EQ(scene.colorRange(), std::make_pair(0.2, 0.6));
+  s.colorBy = ColorBy::Evidence;
+  scene.setStyle(s);
+  EXPECT_DOUBLE_EQ(scene.colorRange().first, 0.0);
+  EXPECT_DOUBLE_EQ(scene.colorRange().second, 7.5);
+  s.colorBy = ColorBy::Spread;
+  scene.setStyle(s);
+  EXPECT_DOUBLE_EQ(scene.colorRange().first, 0.0);
+  EXPECT_DOUBLE_EQ(scene.colorRange().second, static_cast<double>(maxSpread));
+  // A confident result's spread is all zero: 0..1, not an empty range.
+  std::vector<float> zeros(c.model.size(), 0.0f);
+  scene.setDensity(c.F, std::nullopt, c.evidence, zeros);
+  EXPECT_EQ(scene.colorRange(), std::make_pair(0.0, 1.0));
+  // The two-argument setDensity drops evidence and spread: not available, 0..1.
+  scene.setDensity(c.F, std::nullopt);
+  EXPECT_TRUE(scene.content().spread.empty());
+  EXPECT_EQ(scene.colorRange(), std::make_pair(0.0, 1.0));
+  std::vector<float> shortList(3, 1.0f);
+  EXPECT_THROW(scene.setDensity(c.F, std::nullopt, shortList, {}), Error);
+}
+
+TEST(SceneColorBy, TheScalarBarNamesTheQuantity) {
+  Scene scene;
+  scene.setContent(withEvidenceAndSpread());
+  SceneStyle s;
+  EXPECT_EQ(scene.scalarBarTitle(), "P(actuation)");
+  s.colorBy = ColorBy::Evidence;
+  scene.setStyle(s);
+  EXPECT_EQ(scene.scalarBarTitle(), "evidence n+ + n-");
+  s.colorBy = ColorBy::Spread;
+  scene.setStyle(s);
+  EXPECT_EQ(scene.scalarBarTitle(), "F range over hypotheses");
+  s.scalarBarTitle = "my title";
+  scene.setStyle(s);
+  EXPECT_EQ(scene.scalarBarTitle(), "my title");
+  s.scalarBarTitle.clear();
+  scene.setDensity(scene.content().F, std::nullopt);  // no spread any more
+  scene.setStyle(s);
+  EXPECT_EQ(scene.scalarBarTitle(), "F range over hypotheses (not available)");
+}
+
+TEST_F(Rendered, EvidenceAndSpreadColourThePoints) {
+  Scene scene;
+  SceneContent c = thirds();
+  for (std::size_t i = 0; i < c.model.size(); ++i) {
+    const double x = c.model.points[i].x();
+    c.evidence.push_back(x < 0.5 ? 0.0f : 8.0f);     // left half none, right half the most
+    c.spread.push_back(x < 0.5 ? std::nanf("") : 0.2f);
+  }
+  scene.setContent(c);
+  SceneStyle s = onlyModel();
+  s.colorBy = ColorBy::Evidence;
+  scene.setStyle(s);
+  scene.resetCamera("top", 1.0);
+  OffscreenRenderer renderer(240, 240);
+  const ColorMap viridis = ColorMap::byName("viridis");
+  Image img = renderer.render(scene);
+  expectColor(img, 80, 120, viridis.at(0.0));
+  expectColor(img, 160, 120, viridis.at(1.0));
+  s.colorBy = ColorBy::Spread;
+  scene.setStyle(s);
+  img = renderer.render(scene);
+  expectColor(img, 80, 120, ColorMap::kNoEvidence);  // undefined spread
+  expectColor(img, 160, 120, viridis.at(1.0));
+  // Without spread data every point is the no-evidence grey.
+  scene.setDensity(c.F, std::nullopt, c.evidence, {});
+  img = renderer.render(scene);
+  expectColor(img, 160, 120, ColorMap::kNoEvidence);
+  expectColor(img, 80, 120, ColorMap::kNoEvidence);
+}
+
+// Non-white pixels of a render on white with only `layer` on.
+std::size_t inkOf(Scene& scene, SceneLayer layer) {
+  SceneStyle s;
+  s.layers = {layer};
+  s.background = SceneBackground::White;
+  scene.setStyle(s);
+  scene.resetCamera("top", 1.0);
+  OffscreenRenderer renderer(240, 240);
+  const Image img = renderer.render(scene);
+  std::size_t ink = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const Rgb p = img.at(x, y);
+      ink += (p[0] < 250 || p[1] < 250 || p[2] < 250) ? 1 : 0;
+    }
+  return ink;
+}
+
+TEST_F(Rendered, TheUncertaintyLayersDrawSomethingOnlyWhenThereIsSomething) {
+  Scene scene;
+  SceneContent c = uncertain();
+  scene.setContent(c);
+  const std::size_t arrows = inkOf(scene, SceneLayer::Unconstrained);
+  const std::size_t touches = inkOf(scene, SceneLayer::NextTouches);
+  const std::size_t others = inkOf(scene, SceneLayer::Hypotheses);
+  EXPECT_GT(arrows, 500u);
+  EXPECT_GT(touches, 200u);
+  EXPECT_GT(others, 20u);
+  scene.setUncertainty({}, {}, {});
+  EXPECT_EQ(inkOf(scene, SceneLayer::Unconstrained), 0u);
+  EXPECT_EQ(inkOf(scene, SceneLayer::NextTouches), 0u);
+  EXPECT_EQ(inkOf(scene, SceneLayer::Hypotheses), 0u);
+}
+
 TEST_F(Rendered, EmptySceneRendersTheBackground) {
   Scene scene;
   scene.setContent({});
