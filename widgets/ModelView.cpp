@@ -14,9 +14,35 @@
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
+#include <QThreadPool>
+#include <QTimer>
+#include <atomic>
+#include <mutex>
+#include <optional>
+
+#include "model/Error.h"
 #include "widgets/OffscreenRenderer.h"
 
 namespace actuate {
+
+namespace {
+
+// What the GUI thread and the build worker share. Requests are numbered (`latest`); the worker
+// alone keeps `chain`, the content as the requests so far make it, and builds only the newest
+// request it sees; the GUI thread takes `built` and shows it only if no newer request came.
+struct BuildState {
+  std::atomic<int> latest{0};
+  std::shared_ptr<const SceneContent> chain = std::make_shared<SceneContent>();
+  std::mutex mutex;
+  struct Built {
+    int serial = 0;
+    std::unique_ptr<Scene> scene;
+    std::string error;
+  };
+  std::optional<Built> built;  // under mutex; a newer one replaces an untaken older one
+};
+
+}  // namespace
 
 struct ModelView::Internals {
   QVTKOpenGLNativeWidget* widget = nullptr;
@@ -27,6 +53,12 @@ struct ModelView::Internals {
   vtkSmartPointer<vtkBoxWidget2> gizmo;
   vtkSmartPointer<vtkBoxRepresentation> gizmoRep;
   vtkSmartPointer<vtkCallbackCommand> gizmoDone;
+  std::shared_ptr<BuildState> build = std::make_shared<BuildState>();
+  int shown = 0;             // the request shown (or refused) last
+  bool fitPending = false;   // a request since then asked to fit the camera
+  std::vector<Eigen::Vector3d> selection;
+  bool renderQueued = false;
+  QThreadPool pool;          // one thread: requests are applied in the order they were made
 };
 
 ModelView::ModelView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Internals>()) {
@@ -34,6 +66,9 @@ ModelView::ModelView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Int
   layout->setContentsMargins(0, 0, 0, 0);
   d_->widget = new QVTKOpenGLNativeWidget(this);
   d_->window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+  // No multisampling, as the offscreen snapshot (the same pixels as `render` writes); under
+  // software OpenGL the default 8 samples cost most of a frame.
+  d_->window->SetMultiSamples(0);
   d_->widget->setRenderWindow(d_->window);
   // The same scene the offscreen renderer draws (widgets/Scene.h).
   d_->window->SetNumberOfLayers(2);
@@ -41,6 +76,8 @@ ModelView::ModelView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Int
   d_->window->AddRenderer(d_->scene.overlay());
   layout->addWidget(d_->widget);
   d_->widget->installEventFilter(this);
+  d_->pool.setMaxThreadCount(1);
+  d_->pool.setExpiryTimeout(-1);
 }
 
 bool ModelView::eventFilter(QObject* watched, QEvent* event) {
@@ -66,7 +103,100 @@ bool ModelView::eventFilter(QObject* watched, QEvent* event) {
   return QWidget::eventFilter(watched, event);
 }
 
-void ModelView::render() { d_->window->Render(); }
+void ModelView::render() {
+  d_->renderQueued = false;
+  d_->window->Render();
+}
+
+void ModelView::requestRender() {
+  if (d_->renderQueued) return;
+  d_->renderQueued = true;
+  QTimer::singleShot(0, this, [this] {
+    if (d_->renderQueued) render();  // not when a render came first
+  });
+}
+
+void ModelView::request(std::shared_ptr<SceneContent> replacement,
+                        std::function<void(SceneContent&)> edit, bool fitCamera) {
+  const int serial = ++d_->build->latest;
+  d_->fitPending = d_->fitPending || fitCamera;
+  std::shared_ptr<BuildState> state = d_->build;
+  // The style as it is now; takeBuilt applies the one of that moment (cheap: no geometry).
+  const SceneStyle style = d_->scene.style();
+  d_->pool.start([this, state, serial, style, replacement, edit = std::move(edit)] {
+    const std::shared_ptr<const SceneContent> previous = state->chain;
+    std::shared_ptr<SceneContent> next = replacement ? replacement : std::make_shared<SceneContent>(*previous);
+    BuildState::Built built;
+    built.serial = serial;
+    try {
+      if (edit) edit(*next);
+      state->chain = next;
+      if (serial != state->latest.load()) return;  // overtaken: the newer request builds
+      auto scene = std::make_unique<Scene>();
+      scene->setStyle(style);
+      scene->setContent(*next);
+      built.scene = std::move(scene);
+    } catch (const std::exception& e) {
+      state->chain = previous;  // the next edit starts from what was valid
+      built.error = e.what();
+    }
+    {
+      std::lock_guard<std::mutex> lock(state->mutex);
+      state->built = std::move(built);
+    }
+    // The destructor waits for this job, so `this` outlives it; a call still queued when the
+    // view goes is discarded with it.
+    QMetaObject::invokeMethod(this, [this] { takeBuilt(true); }, Qt::QueuedConnection);
+  });
+}
+
+std::string ModelView::takeBuilt(bool reportError) {
+  std::optional<BuildState::Built> built;
+  {
+    std::lock_guard<std::mutex> lock(d_->build->mutex);
+    built.swap(d_->build->built);
+  }
+  // Nothing, or an older content than the newest asked for: that one is on its way.
+  if (!built || built->serial != d_->build->latest.load()) return {};
+  d_->shown = built->serial;
+  if (!built->error.empty()) {
+    if (reportError) emit buildFailed(QString::fromStdString(built->error));
+    return built->error;
+  }
+  const SceneStyle style = d_->scene.style();
+  d_->scene.adopt(*built->scene);
+  d_->scene.setStyle(style);
+  d_->scene.setSelection(d_->selection);
+  if (d_->fitPending) d_->scene.resetCamera("iso", aspect());
+  d_->fitPending = false;
+  if (gizmoEnabled()) placeGizmo();
+  render();
+  emit contentShown();
+  return {};
+}
+
+void ModelView::showContent(SceneContent content, bool fitCamera) {
+  request(std::make_shared<SceneContent>(std::move(content)), nullptr, fitCamera);
+}
+
+void ModelView::editContent(std::function<void(SceneContent&)> edit) {
+  request(nullptr, std::move(edit), false);
+}
+
+void ModelView::setSelection(const std::vector<Eigen::Vector3d>& points) {
+  d_->scene.setSelection(points);  // throws for non-finite points, before keeping them
+  d_->selection = points;
+}
+
+bool ModelView::building() const { return d_->shown != d_->build->latest.load(); }
+
+void ModelView::finishBuilding() {
+  if (!building()) return;
+  d_->pool.waitForDone();
+  takeBuilt(true);
+}
+
+const SceneContent& ModelView::shownContent() const { return d_->scene.content(); }
 
 void ModelView::setGizmoEnabled(bool on) {
   if (on && !d_->gizmo) {
@@ -116,16 +246,20 @@ void ModelView::placeGizmo() {
 }
 
 void ModelView::saveSnapshot(const QString& file, int width, int height) {
+  Scene& shown = scene();  // the content last asked for
   Scene copy;
-  copy.setContent(d_->scene.content());
-  copy.setStyle(d_->scene.style());
+  copy.setContent(shown.content());
+  copy.setStyle(shown.style());
   copy.setSelection({});
-  copy.setCamera(d_->scene.camera());
+  copy.setCamera(shown.camera());
   OffscreenRenderer renderer(width, height);
   writePng(renderer.render(copy), file.toStdString());
 }
 
-ModelView::~ModelView() = default;
+ModelView::~ModelView() {
+  // A build posts to this view: let it end first (its queued call then goes with the view).
+  d_->pool.waitForDone();
+}
 
 double ModelView::aspect() const {
   return height() > 0 ? static_cast<double>(width()) / height() : 4.0 / 3.0;
@@ -138,9 +272,10 @@ void ModelView::setModelCloud(const PointCloud& cloud) {
 }
 
 void ModelView::setContent(SceneContent content) {
-  d_->scene.setContent(std::move(content));
-  d_->scene.resetCamera("iso", aspect());
-  d_->window->Render();
+  showContent(std::move(content), true);
+  d_->pool.waitForDone();
+  const std::string error = takeBuilt(false);
+  if (!error.empty()) throw Error(error);
 }
 
 void ModelView::setStyle(const SceneStyle& style) {
@@ -154,8 +289,8 @@ void ModelView::setView(const std::string& name) {
 }
 
 void ModelView::clear() {
-  d_->scene.setContent({});
-  d_->window->Render();
+  showContent({}, false);
+  finishBuilding();
 }
 
 void ModelView::setPointSize(double pixels) {
@@ -164,8 +299,14 @@ void ModelView::setPointSize(double pixels) {
   setStyle(style);
 }
 
-std::size_t ModelView::shownPoints() const { return d_->scene.shownPoints(SceneLayer::Model); }
+std::size_t ModelView::shownPoints() const {
+  const_cast<ModelView*>(this)->finishBuilding();
+  return d_->scene.shownPoints(SceneLayer::Model);
+}
 
-Scene& ModelView::scene() { return d_->scene; }
+Scene& ModelView::scene() {
+  finishBuilding();
+  return d_->scene;
+}
 
 }  // namespace actuate

@@ -15,6 +15,7 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
+#include <vtkPropCollection.h>
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
@@ -919,9 +920,10 @@ Scene::Scene() : d_(std::make_unique<Internals>()) {
   // The overlay's 3D props (the uncertainty layers' ghosts) are seen through the main camera.
   d_->overlay->SetActiveCamera(d_->renderer->GetActiveCamera());
   auto place = vtkSmartPointer<vtkCallbackCommand>::New();
-  place->SetClientData(d_.get());
+  // The Scene, not its Internals: adopt() hands the Internals to another Scene.
+  place->SetClientData(this);
   place->SetCallback([](vtkObject*, unsigned long, void* data, void*) {
-    static_cast<Internals*>(data)->placeLegend();
+    static_cast<Scene*>(data)->d_->placeLegend();
   });
   d_->renderer->AddObserver(vtkCommand::StartEvent, place);
   d_->applyStyle();
@@ -1190,5 +1192,28 @@ std::optional<std::size_t> Scene::pickModel(double x, double y, double tolerance
 
 vtkRenderer* Scene::renderer() const { return d_->renderer; }
 vtkRenderer* Scene::overlay() const { return d_->overlay; }
+
+void Scene::adopt(Scene& built) {
+  if (&built == this) return;
+  // Our props out (a view's own, such as a gizmo, stay), the built ones in: they were never
+  // rendered, so the next render uploads them once.
+  d_->clearActors();
+  for (auto [from, to] : {std::pair{built.d_->renderer.Get(), d_->renderer.Get()},
+                          std::pair{built.d_->overlay.Get(), d_->overlay.Get()}}) {
+    vtkPropCollection* props = from->GetViewProps();
+    vtkCollectionSimpleIterator it;
+    props->InitTraversal(it);
+    std::vector<vtkProp*> moved;
+    while (vtkProp* prop = props->GetNextProp(it)) moved.push_back(prop);
+    for (vtkProp* prop : moved) {
+      to->AddViewProp(prop);
+      from->RemoveViewProp(prop);
+    }
+  }
+  // Keep our renderers (the window, camera and observers hold them) and take the rest.
+  std::swap(d_->renderer, built.d_->renderer);
+  std::swap(d_->overlay, built.d_->overlay);
+  std::swap(d_, built.d_);
+}
 
 }  // namespace actuate

@@ -164,6 +164,13 @@ class Scene {
   // points drawn after them can cover them). Its window needs two layers.
   vtkRenderer* overlay() const;
 
+  // Takes what `built` shows (content, style, selection, its VTK data and actors) into this
+  // scene's renderers, keeping this scene's renderers, camera and the props it did not add;
+  // `built` is left with this scene's old state. `built` may have been made and filled on
+  // another thread, as long as it was never rendered: how a view builds its data off the GUI
+  // thread and swaps it in with one cheap step (widgets/ModelView.h).
+  void adopt(Scene& built);
+
  private:
   struct Internals;
   std::unique_ptr<Internals> d_;
