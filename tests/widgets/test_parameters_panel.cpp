@@ -91,6 +91,30 @@ TEST_F(PanelTest, HasTheStandardDeviationFloorsWithTheirUnits) {
   EXPECT_EQ(edits.size(), 2u);  // showing emits nothing
 }
 
+// Issue 16: the pairs' weight and tolerance of a seeded refinement, in the registration group.
+TEST_F(PanelTest, HasThePairSigmaAndToleranceOfTheRefinement) {
+  QDoubleSpinBox* sigma = doubleBox("Pair sigma m");
+  QDoubleSpinBox* tolerance = doubleBox("Pair tolerance m");
+  ASSERT_NE(sigma, nullptr);
+  ASSERT_NE(tolerance, nullptr);
+  EXPECT_DOUBLE_EQ(sigma->value(), RegistrationParams{}.pairSigma);
+  EXPECT_DOUBLE_EQ(tolerance->value(), RegistrationParams{}.pairTolerance);
+  EXPECT_GT(sigma->minimum(), 0.0);  // the JSON refuses 0 too
+  EXPECT_GT(tolerance->minimum(), 0.0);
+  typeAndEnter(sigma, "0.0015");
+  ASSERT_EQ(edits.size(), 1u);
+  EXPECT_EQ(edits.back().what, "Pair sigma m");
+  EXPECT_DOUBLE_EQ(edits.back().params.registration.pairSigma, 0.0015);
+  EXPECT_DOUBLE_EQ(edits.back().params.registration.pairTolerance, RegistrationParams{}.pairTolerance);
+  typeAndEnter(tolerance, "0.012");
+  ASSERT_EQ(edits.size(), 2u);
+  EXPECT_DOUBLE_EQ(edits.back().params.registration.pairTolerance, 0.012);
+  PipelineParams shown;
+  shown.registration.pairSigma = 0.002;
+  panel->setParams(shown);
+  EXPECT_DOUBLE_EQ(sigma->value(), 0.002);
+}
+
 TEST_F(PanelTest, AudioRuleIsSelectableAndResetGivesThePapersRule) {
   auto* rule = qobject_cast<QComboBox*>(panel->editor("Audio rule"));
   auto* n = qobject_cast<QSpinBox*>(panel->editor("Transient n"));
