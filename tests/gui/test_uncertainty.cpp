@@ -47,7 +47,14 @@ struct Window {
     w.resize(1200, 800);
     w.show();
     openAndWait(w, folder);
-    w.document()->waitForIdle();  // the score's suggestions and spread too
+    settle();
+  }
+  // The score's suggestions and spread, and the view's builds of what they changed (the view
+  // builds on a worker of its own; scene() waits for a build in flight).
+  void settle() {
+    w.document()->waitForIdle();
+    for (int i = 0; i < 10; ++i) QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+    w.view()->scene();
   }
   MainWindow w;
   Document* doc() { return w.document(); }
