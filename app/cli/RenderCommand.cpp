@@ -1,5 +1,6 @@
 // actuate-cli render (RESULT_DIR | --project FILE) --out snapshot.png [--size WxH] [--view NAME |
-//                    --camera FILE] [--colormap NAME] [--point-size N] [--layers a,b,...]
+//                    --camera FILE] [--colormap NAME] [--color-by F|evidence|spread] [--point-size N]
+//                    [--layers a,b,...]
 // An offscreen snapshot of what `process` wrote, drawn by the workbench's own scene builder.
 #include <filesystem>
 #include <iostream>

@@ -8,6 +8,7 @@
 #include "io/CameraFile.h"
 #include "io/ModelIO.h"
 #include "io/ResultFolder.h"
+#include "io/TransformFile.h"
 #include "model/ColorMap.h"
 #include "model/Error.h"
 #include "widgets/OffscreenRenderer.h"
@@ -43,6 +44,10 @@ void SnapshotOptions::add(CLI::App& cmd, const std::string& prefix) {
   cmd.add_option(p + "range", range,
                  "F at the colour map's ends: LO,HI (0,1: absolute probability) or auto "
                  "(0 to the largest F, rounded up to a tenth)")
+      ->capture_default_str();
+  cmd.add_option(p + "color-by", colorBy,
+                 "What colours the model: F (the density), evidence (n+ + n- per point) or spread "
+                 "(F's range over the registration's hypotheses)")
       ->capture_default_str();
   cmd.add_option(p + "surface-opacity", surfaceOpacity, "Opacity of the model surface layer")
       ->capture_default_str()
@@ -87,6 +92,7 @@ void buildResultScene(const ResultFolder& result, const SnapshotOptions& options
       throw Error("range '" + options.range + "': expected LO,HI (such as 0,1) or auto");
     style.range = std::make_pair(lo, hi);
   }
+  style.colorBy = colorByFromString(options.colorBy);
   style.validate();
 
   SceneContent content;
@@ -103,6 +109,36 @@ void buildResultScene(const ResultFolder& result, const SnapshotOptions& options
   content.functionalPoint = result.functionalPoint;
   content.peak = result.peak;
   content.pairs = result.pairs;
+  // Evidence is n+ + n- (density.ply's own column when it has one); the spread only exists in
+  // results written since issue 16, else that colouring says it is not available.
+  const DensityCloud& density = result.density;
+  if (density.evidence.size() == density.points.size() && !density.evidence.empty())
+    for (int e : density.evidence) content.evidence.push_back(static_cast<float>(e));
+  else if (density.nPlus.size() == density.points.size() && density.nMinus.size() == density.points.size())
+    for (std::size_t i = 0; i < density.points.size(); ++i)
+      content.evidence.push_back(static_cast<float>(density.nPlus[i] + density.nMinus[i]));
+  if (density.spread.size() == density.points.size())
+    for (double s : density.spread) content.spread.push_back(static_cast<float>(s));
+  const fs::path transformFile = result.folder / "transform.json";
+  std::error_code ec;
+  if (fs::exists(transformFile, ec)) {
+    const TransformRecord record = readTransformRecord(transformFile);
+    content.unconstrained = record.result.unconstrained;
+    content.nextTouches = record.nextTouches;
+    const auto& hypotheses = record.result.hypotheses;
+    if (hypotheses.size() > 1) {
+      // The events are registered by hypotheses[0]: H_k inverse(H_0) moves them to where
+      // hypothesis k puts them.
+      const Eigen::Matrix4d toBest = hypotheses[0].transform.inverse();
+      for (std::size_t k = 1; k < hypotheses.size(); ++k) {
+        const Eigen::Matrix4d m = hypotheses[k].transform * toBest;
+        std::vector<Eigen::Vector3d> moved;
+        for (const auto* cloud : {&content.T, &content.aPlus, &content.aMinus})
+          for (const auto& p : *cloud) moved.push_back(m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>());
+        content.hypothesisEvents.push_back(std::move(moved));
+      }
+    }
+  }
   if (style.layers.count(SceneLayer::Surface)) {
     if (result.modelFile.empty())
       throw Error(result.folder.string() + ": the surface layer needs the model file, and "
@@ -128,6 +164,13 @@ std::string renderResultSnapshot(const fs::path& resultFolder, const SnapshotOpt
   for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
   Scene scene;
   buildResultScene(result, options, scene);
+  const SceneContent& shown = scene.content();
+  if (scene.style().colorBy != ColorBy::F &&
+      (scene.style().colorBy == ColorBy::Evidence ? shown.evidence : shown.spread).empty())
+    std::cerr << "warning: " << (resultFolder / "density.ply").string() << " has no "
+              << (scene.style().colorBy == ColorBy::Evidence ? "n_plus, n_minus or evidence" : "F_spread")
+              << " (written before issue 16?): " << toString(scene.style().colorBy)
+              << " is not available, every point is drawn grey\n";
   if (!options.cameraFile.empty())
     scene.setCamera(readCameraFile(options.cameraFile));
   else
@@ -141,9 +184,11 @@ std::string renderResultSnapshot(const fs::path& resultFolder, const SnapshotOpt
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   char line[512];
-  std::snprintf(line, sizeof line, "snapshot     %s (%dx%d, %zu model points, %s, %.2f s)",
+  std::snprintf(line, sizeof line, "snapshot     %s (%dx%d, %zu model points, %s%s%s, %.2f s)",
                 png.string().c_str(), width, height, result.density.points.size(),
-                scene.style().colorMap.c_str(), seconds);
+                scene.style().colorMap.c_str(),
+                scene.style().colorBy == ColorBy::F ? "" : " by ",
+                scene.style().colorBy == ColorBy::F ? "" : toString(scene.style().colorBy), seconds);
   return line;
 }
 

@@ -22,6 +22,7 @@ struct SnapshotOptions {
   std::string layers;            // empty: the default layers
   std::string background = "dark";
   std::string range = "auto";    // "auto" or "LO,HI": the F values at the colour map's ends
+  std::string colorBy = "F";     // F, evidence or spread (colorByFromString)
   double surfaceOpacity = 0.35;
 
   // The flags of `render` (with `prefix` "snapshot-" for those of `process`: --snapshot-size ...).
@@ -32,7 +33,10 @@ struct SnapshotOptions {
 };
 
 // The scene of a result folder as the options ask (the surface read from the model file only
-// when that layer is on).
+// when that layer is on). transform.json, when the folder has one, gives the unconstrained
+// directions, the next touches and the other hypotheses (their event clouds: H_k inverse(H_0)
+// applied to the registered T, A+ and A-); density.ply's evidence (else n+ + n-) and F_spread
+// the other colourings.
 void buildResultScene(const ResultFolder& result, const SnapshotOptions& options, Scene& scene);
 // Renders the folder offscreen to `png`; returns a one-line summary.
 std::string renderResultSnapshot(const std::filesystem::path& resultFolder,

@@ -84,6 +84,41 @@ TEST(Render, RefusalsSayWhatIsWrong) {
   EXPECT_NE(cam.err.find("cam.json: position"), std::string::npos) << cam.err;
 }
 
+TEST(Render, ColorByRefusesAnUnknownQuantity) {
+  const fs::path dir = testFolder();
+  const CliRun run = runCli("render " + quoted(processedFolder()) + " --color-by density --out " +
+                            quoted(dir / "x.png"));
+  EXPECT_EQ(run.exitCode, 1) << run.err;
+  EXPECT_NE(run.err.find("colour by 'density'"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("F, evidence or spread"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+// A result folder written before issue 16: density.ply with x y z F n_plus n_minus only.
+TEST(Render, ColorBySpreadOnAnOldResultDrawsGreyAndSaysSo) {
+  if (!haveDisplay()) GTEST_SKIP() << "no X display (the suite runs under xvfb-run)";
+  const fs::path dir = testFolder();
+  std::string ply = "ply\nformat ascii 1.0\nelement vertex 100\nproperty float x\nproperty float y\n"
+                    "property float z\nproperty float F\nproperty int n_plus\nproperty int n_minus\n"
+                    "end_header\n";
+  for (int i = 0; i < 100; ++i)
+    ply += std::to_string(0.01 * (i % 10)) + " " + std::to_string(0.01 * (i / 10)) + " 0 " +
+           std::to_string(0.01 * i) + " " + std::to_string(i % 3) + " " + std::to_string(i % 5) + "\n";
+  fs::create_directories(dir / "old");
+  writeText(dir / "old" / "density.ply", ply);
+  const std::string base = "render " + quoted(dir / "old") + " --size 160x120 --out ";
+  const CliRun spread = runCli(base + quoted(dir / "spread.png") + " --color-by spread");
+  ASSERT_EQ(spread.exitCode, 0) << spread.err;
+  EXPECT_NE(spread.err.find("F_spread"), std::string::npos) << spread.err;
+  EXPECT_NE(spread.err.find("spread is not available"), std::string::npos) << spread.err;
+  EXPECT_NE(spread.out.find("by spread"), std::string::npos) << spread.out;
+  // Evidence comes from n+ + n- even in an old file: no warning, and a picture unlike spread's.
+  const CliRun evidence = runCli(base + quoted(dir / "evidence.png") + " --color-by evidence");
+  ASSERT_EQ(evidence.exitCode, 0) << evidence.err;
+  EXPECT_EQ(evidence.err.find("not available"), std::string::npos) << evidence.err;
+  EXPECT_NE(sha256sum(dir / "spread.png"), sha256sum(dir / "evidence.png"));
+}
+
 TEST(Render, WithoutADisplayItSaysToUseXvfbAndProcessFailsBeforeTheWork) {
   const fs::path dir = testFolder();
   // env -u removes DISPLAY for the one command.
