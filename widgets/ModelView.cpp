@@ -38,6 +38,7 @@ struct BuildState {
     int serial = 0;
     std::unique_ptr<Scene> scene;
     std::string error;
+    int styles = 0;  // ModelView's setStyle count when it was asked for
   };
   std::optional<Built> built;  // under mutex; a newer one replaces an untaken older one
 };
@@ -58,6 +59,7 @@ struct ModelView::Internals {
   bool fitPending = false;   // a request since then asked to fit the camera
   std::vector<Eigen::Vector3d> selection;
   bool renderQueued = false;
+  int styles = 0;            // setStyle calls so far: a build made with an older style gets the new one
   QThreadPool pool;          // one thread: requests are applied in the order they were made
 };
 
@@ -123,11 +125,13 @@ void ModelView::request(std::shared_ptr<SceneContent> replacement,
   std::shared_ptr<BuildState> state = d_->build;
   // The style as it is now; takeBuilt applies the one of that moment (cheap: no geometry).
   const SceneStyle style = d_->scene.style();
-  d_->pool.start([this, state, serial, style, replacement, edit = std::move(edit)] {
+  const int styles = d_->styles;
+  d_->pool.start([this, state, serial, style, styles, replacement, edit = std::move(edit)] {
     const std::shared_ptr<const SceneContent> previous = state->chain;
     std::shared_ptr<SceneContent> next = replacement ? replacement : std::make_shared<SceneContent>(*previous);
     BuildState::Built built;
     built.serial = serial;
+    built.styles = styles;
     try {
       if (edit) edit(*next);
       state->chain = next;
@@ -165,12 +169,14 @@ std::string ModelView::takeBuilt(bool reportError) {
   }
   const SceneStyle style = d_->scene.style();
   d_->scene.adopt(*built->scene);
-  d_->scene.setStyle(style);
+  if (built->styles != d_->styles) d_->scene.setStyle(style);  // changed while it was built
   d_->scene.setSelection(d_->selection);
   if (d_->fitPending) d_->scene.resetCamera("iso", aspect());
   d_->fitPending = false;
   if (gizmoEnabled()) placeGizmo();
-  render();
+  // The frame at the next turn: the swap and the upload of the new data are two short blocks
+  // instead of one, and other changes made meanwhile share the frame.
+  requestRender();
   emit contentShown();
   return {};
 }
@@ -280,7 +286,8 @@ void ModelView::setContent(SceneContent content) {
 
 void ModelView::setStyle(const SceneStyle& style) {
   d_->scene.setStyle(style);
-  d_->window->Render();
+  ++d_->styles;
+  render();
 }
 
 void ModelView::setView(const std::string& name) {

@@ -27,8 +27,9 @@ class ModelView : public QWidget {
 
   // Without blocking the GUI thread (issue 16): the VTK data of a new content is built on a
   // worker thread into a detached Scene, which the GUI thread then swaps in (Scene::adopt) and
-  // renders once. Requests are numbered: a build that a newer request overtakes is dropped, so
-  // the view never shows an older content after a newer one, nor a mix of two.
+  // renders once, at the next event loop turn. Requests are numbered: a build that a newer
+  // request overtakes is dropped, so the view never shows an older content after a newer one,
+  // nor a mix of two.
   // Shows `content`; `fitCamera`: the iso view fitted to it once shown.
   void showContent(SceneContent content, bool fitCamera = false);
   // Edits the content last asked for (shown or still to be built) and shows the result: new
@@ -72,7 +73,7 @@ class ModelView : public QWidget {
   // A click (press and release without a drag) at VTK display coordinates (origin bottom left).
   void clicked(double x, double y);
   void gizmoMoved(const Eigen::Matrix4d& motion);
-  // A build was swapped in and rendered.
+  // A build was swapped in (its frame follows at the next event loop turn).
   void contentShown();
   // A build was refused (Scene::setContent's Error); the view keeps what it showed.
   void buildFailed(const QString& message);
