@@ -302,6 +302,24 @@ actuate_add_snapshot_test(NAME drill-camera-file FIXTURE drill BASELINE drill-is
 actuate_add_snapshot_test(NAME drill-large FIXTURE drill-large
   ARGS @FIXTURE_DIR@/result --size 800x600 --view iso --point-size 2)
 
+# A stapler from 30 trials (seed 5): registration not confident, with a free slide (26 mm), two
+# turns, a second hypothesis and five next touches (issue 16: what registration is unsure of).
+actuate_add_snapshot_fixture(NAME stapler COMMANDS
+  "simulate --object stapler --trials 30 --seed 5 --quiet --out @FIXTURE_DIR@/session"
+  "process @FIXTURE_DIR@/session --quiet --next-touches 5 --out @FIXTURE_DIR@/result")
+set(stapler @FIXTURE_DIR@/result --size 1280x960)
+# The default layers: the density, the events, the orange slide arrow and turn arcs with their
+# ranges, the cyan numbered next touches, the other pose's events faint.
+actuate_add_snapshot_test(NAME stapler-default FIXTURE stapler ARGS ${stapler} --view iso)
+# Only the model, what is free and where to touch next.
+actuate_add_snapshot_test(NAME stapler-uncertainty FIXTURE stapler
+  ARGS ${stapler} --view iso --layers model,unconstrained,next-touches,scalarbar,legend)
+# The model coloured by the evidence n+ + n- and by F's range over the hypotheses.
+actuate_add_snapshot_test(NAME stapler-evidence FIXTURE stapler
+  ARGS ${stapler} --view iso --color-by evidence)
+actuate_add_snapshot_test(NAME stapler-spread FIXTURE stapler
+  ARGS ${stapler} --view iso --color-by spread)
+
 # The comparison can fail: changed scenes against drill-iso's baseline must be rejected.
 actuate_add_snapshot_test(NAME reject-colormap FIXTURE drill BASELINE drill-iso WILL_FAIL
   ARGS ${drill} --view iso --colormap inferno)
