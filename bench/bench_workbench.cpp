@@ -11,6 +11,7 @@
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
 #include <QSignalSpy>
+#include <QTest>
 #include <QTimer>
 #include <QVTKOpenGLNativeWidget.h>
 #include <algorithm>
@@ -109,10 +110,13 @@ int main(int argc, char** argv) {
   MainWindow w;
   w.setInteractive(false);
   w.resize(1600, 1000);
-  w.show();
   Document* doc = w.document();
   QSignalSpy loaded(&w, &MainWindow::sessionLoaded);
   ModelView* view = w.view();
+  // The window's first expose (OpenGL contexts, the compositor's shaders) before the session:
+  // it belongs to starting the workbench, not to opening a session in it.
+  auto [shown, shownGap] = measure("show window", [&] { w.show(); },
+                                   [&] { return QTest::qWaitForWindowExposed(&w, 1); });
   // Done: the document has nothing left to run and the 3D view shows its last result.
   auto idle = [&] { return !doc->busy() && doc->density() && !view->building(); };
 
@@ -123,6 +127,7 @@ int main(int argc, char** argv) {
   std::printf("session: %d trials, %.1f min of recording, %zu model points\n", trials, minutes,
               doc->modelCloud().size());
   std::printf("%-44s %10s %14s\n", "interaction", "result ms", "max block ms");
+  std::printf("%-44s %10.0f %14.1f\n", "show the empty window (first expose)", shown, shownGap);
   std::printf("%-44s %10.0f %14.1f\n", "open (read the files, background)", load, loadGap);
   std::printf("%-44s %10.0f %14.1f\n", "first detection + registration + density", pipeline, pipelineGap);
 
