@@ -658,7 +658,7 @@ Refined Registration::Internals::refine(Cloud::Ptr src, const Eigen::Matrix4d& s
 RegistrationResult Registration::align(const PointCloud& source, const RegistrationParams& params,
                                        const Eigen::Matrix4d* seed,
                                        const std::function<bool(double)>& progress) {
-  return align(RegistrationInput{source, {}}, params, seed, progress);
+  return align(RegistrationInput{source, {}, {}}, params, seed, progress);
 }
 
 RegistrationResult Registration::align(const RegistrationInput& input, const RegistrationParams& params,
@@ -918,7 +918,7 @@ void Registration::Internals::measure(const PointCloud& source, const Eigen::Mat
 
 RegistrationResult Registration::score(const PointCloud& source, const Eigen::Matrix4d& transform,
                                        const RegistrationParams& params) {
-  return score(RegistrationInput{source, {}}, transform, params);
+  return score(RegistrationInput{source, {}, {}}, transform, params);
 }
 
 RegistrationResult Registration::score(const RegistrationInput& input, const Eigen::Matrix4d& transform,

@@ -311,7 +311,9 @@ TEST(Pipeline, DensitySpreadFollowsTheRegistrationsHypotheses) {
       nonZero += d.spread[i] > 0;
     }
     EXPECT_EQ(wrong, 0u);
-    if (transforms.size() == 1) EXPECT_EQ(nonZero, 0u);
+    if (transforms.size() == 1) {
+      EXPECT_EQ(nonZero, 0u);
+    }
     std::printf("[ figures  ] %zu hypothesis(es): F changes at %zu of %zu model points\n", transforms.size(),
                 nonZero, model.size());
   }
