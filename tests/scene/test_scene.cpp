@@ -401,8 +401,12 @@ TEST_F(Rendered, EvidenceAndSpreadColourThePoints) {
   expectColor(img, 80, 120, ColorMap::kNoEvidence);
 }
 
-// Non-white pixels of a render on white with only `layer` on.
-std::size_t inkOf(Scene& scene, SceneLayer layer) {
+// Non-white pixels of a render on white with only `layer` on, and the orange ones among them in
+// the rectangle [x0, x1) x [y0, y1).
+struct Ink {
+  std::size_t any = 0, orangeIn = 0;
+};
+Ink inkOf(Scene& scene, SceneLayer layer, int x0 = 0, int x1 = 0, int y0 = 0, int y1 = 0) {
   SceneStyle s;
   s.layers = {layer};
   s.background = SceneBackground::White;
@@ -410,11 +414,13 @@ std::size_t inkOf(Scene& scene, SceneLayer layer) {
   scene.resetCamera("top", 1.0);
   OffscreenRenderer renderer(240, 240);
   const Image img = renderer.render(scene);
-  std::size_t ink = 0;
+  Ink ink;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
       const Rgb p = img.at(x, y);
-      ink += (p[0] < 250 || p[1] < 250 || p[2] < 250) ? 1 : 0;
+      ink.any += (p[0] < 250 || p[1] < 250 || p[2] < 250) ? 1 : 0;
+      if (x >= x0 && x < x1 && y >= y0 && y < y1 && p[0] > 180 && p[2] < 100 && p[1] > 60 && p[1] < 200)
+        ++ink.orangeIn;
     }
   return ink;
 }
@@ -423,16 +429,19 @@ TEST_F(Rendered, TheUncertaintyLayersDrawSomethingOnlyWhenThereIsSomething) {
   Scene scene;
   SceneContent c = uncertain();
   scene.setContent(c);
-  const std::size_t arrows = inkOf(scene, SceneLayer::Unconstrained);
-  const std::size_t touches = inkOf(scene, SceneLayer::NextTouches);
-  const std::size_t others = inkOf(scene, SceneLayer::Hypotheses);
-  EXPECT_GT(arrows, 500u);
-  EXPECT_GT(touches, 200u);
-  EXPECT_GT(others, 20u);
+  // Top view of the 1 m square: the slide's shaft runs along the middle row through the centre,
+  // where neither the turn's arc (0.42 m round the centre) nor a label is.
+  const Ink arrows = inkOf(scene, SceneLayer::Unconstrained, 80, 160, 116, 124);
+  const Ink touches = inkOf(scene, SceneLayer::NextTouches);
+  const Ink others = inkOf(scene, SceneLayer::Hypotheses);
+  EXPECT_GT(arrows.any, 500u);
+  EXPECT_GT(arrows.orangeIn, 100u) << "the slide's double arrow, orange, through the centre";
+  EXPECT_GT(touches.any, 200u);
+  EXPECT_GT(others.any, 20u);
   scene.setUncertainty({}, {}, {});
-  EXPECT_EQ(inkOf(scene, SceneLayer::Unconstrained), 0u);
-  EXPECT_EQ(inkOf(scene, SceneLayer::NextTouches), 0u);
-  EXPECT_EQ(inkOf(scene, SceneLayer::Hypotheses), 0u);
+  EXPECT_EQ(inkOf(scene, SceneLayer::Unconstrained).any, 0u);
+  EXPECT_EQ(inkOf(scene, SceneLayer::NextTouches).any, 0u);
+  EXPECT_EQ(inkOf(scene, SceneLayer::Hypotheses).any, 0u);
 }
 
 TEST_F(Rendered, EmptySceneRendersTheBackground) {
