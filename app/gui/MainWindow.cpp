@@ -1,5 +1,7 @@
 #include "app/gui/MainWindow.h"
 
+#include <QAction>
+#include <QActionGroup>
 #include <QApplication>
 #include <QCloseEvent>
 #include <QComboBox>
@@ -63,6 +65,41 @@ QWidget* scrolled(QWidget* panel) {
 
 QIcon icon(const QString& name) { return QIcon(":/icons/" + name + ".svg"); }
 
+// What the scene draws of the shown transform's uncertainty (model frame): its unconstrained
+// directions, the next touches, and C as each other hypothesis places it.
+struct Uncertainty {
+  std::vector<UnconstrainedDirection> unconstrained;
+  std::vector<NextTouch> nextTouches;
+  std::vector<std::vector<Eigen::Vector3d>> hypothesisEvents;
+};
+
+Uncertainty uncertaintyOf(const Document& doc) {
+  Uncertainty u;
+  const RegistrationResult* score = doc.hasSession() && doc.hasModel() ? doc.transformScore() : nullptr;
+  if (!score) return u;
+  u.unconstrained = score->unconstrained;
+  u.nextTouches = doc.nextTouches();
+  if (const DetectionResult* d = doc.detection(); d && score->hypotheses.size() > 1) {
+    const PointCloud c = combinedEventCloud(d->clouds);
+    for (std::size_t k = 1; k < score->hypotheses.size(); ++k) {
+      const Eigen::Matrix4d& T = score->hypotheses[k].transform;
+      std::vector<Eigen::Vector3d> moved;
+      moved.reserve(c.points.size());
+      for (const auto& p : c.points) moved.push_back((T * p.homogeneous()).head<3>());
+      u.hypothesisEvents.push_back(std::move(moved));
+    }
+  }
+  return u;
+}
+
+// n+ + n- per model point: how much is known there (the Evidence colouring).
+std::vector<float> evidenceOf(const DensityResult& density) {
+  std::vector<float> e(density.nPlus.size());
+  for (std::size_t i = 0; i < e.size() && i < density.nMinus.size(); ++i)
+    e[i] = static_cast<float>(density.nPlus[i] + density.nMinus[i]);
+  return e;
+}
+
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent)
@@ -90,8 +127,20 @@ MainWindow::MainWindow(QWidget* parent)
   bannerLayout->addWidget(bannerOpen);
   connect(bannerOpen, &QPushButton::clicked, files_, &FileActions::chooseModel);
   modelBanner_->setVisible(false);
+  // Amber, as the model banner, when the registration shown is not confident: why, in words.
+  uncertaintyBanner_ = new QFrame(centre);
+  uncertaintyBanner_->setObjectName("UncertaintyBanner");
+  uncertaintyBanner_->setStyleSheet("#UncertaintyBanner { background: #ffd98a; border-bottom: 1px solid #d69a00; }"
+                                    "#UncertaintyBanner QLabel { color: #4a3000; }");
+  auto* uncertaintyLayout = new QHBoxLayout(uncertaintyBanner_);
+  uncertaintyBannerText_ = new QLabel(uncertaintyBanner_);
+  uncertaintyBannerText_->setWordWrap(true);
+  uncertaintyBannerText_->setTextFormat(Qt::RichText);
+  uncertaintyLayout->addWidget(uncertaintyBannerText_, 1);
+  uncertaintyBanner_->setVisible(false);
   view_ = new ModelView(centre);
   centreLayout->addWidget(modelBanner_);
+  centreLayout->addWidget(uncertaintyBanner_);
   centreLayout->addWidget(view_, 1);
   centre->setMinimumSize(320, 240);  // docks give way before the view disappears
   setCentralWidget(centre);
@@ -191,15 +240,27 @@ MainWindow::MainWindow(QWidget* parent)
   connect(doc_, &Document::densityChanged, this, [this] {
     // Same model, new F: recolour in place (a full rebuild costs more than the density).
     const DensityResult* density = doc_->density();
-    if (!sceneFitted_ || !density || density->F.size() != view_->scene().content().model.size()) {
+    if (!sceneFitted_ || !density || density->F.size() != view_->shownContent().model.size()) {
       refreshScene(false);
       return;
     }
     std::optional<Eigen::Vector3d> peak;
     if (density->peak.index >= 0) peak = doc_->modelCloud().points[static_cast<std::size_t>(density->peak.index)];
-    view_->scene().setDensity(density->F, peak);
-    view_->render();
+    // Recoloured on the view's worker and swapped in (ModelView::editContent).
+    view_->editContent([F = density->F, peak, evidence = evidenceOf(*density),
+                        spread = density->spread](SceneContent& s) mutable {
+      if (F.size() != s.model.size()) return;  // another model is on its way, with its density
+      s.F = std::move(F);
+      s.peak = peak;
+      s.evidence = std::move(evidence);
+      s.spread = std::move(spread);
+    });
   });
+  // A new score (hypotheses, unconstrained directions) or new next touches: the banner and
+  // those layers only.
+  connect(doc_, &Document::scoreChanged, this, [this] { refreshUncertainty(); });
+  connect(doc_, &Document::nextTouchesChanged, this, [this] { refreshUncertainty(); });
+  connect(registration_, &RegistrationPanel::exportNextTouchesRequested, exports_, &ExportActions::exportNextTouches);
   connect(doc_, &Document::modelChanged, this, [this] {
     refreshModelBanner();
     trials_->refreshSummary();
@@ -236,6 +297,9 @@ MainWindow::MainWindow(QWidget* parent)
   });
   connect(doc_->undoStack(), &QUndoStack::cleanChanged, this, [this](bool clean) { setWindowModified(!clean); });
   connect(view_, &ModelView::clicked, this, &MainWindow::onViewClicked);
+  connect(view_, &ModelView::buildFailed, this, [this](const QString& message) {
+    feedback_->error("Actuate: the 3D view cannot show this", message);
+  });
   connect(view_, &ModelView::gizmoMoved, this, [this](const Eigen::Matrix4d& motion) {
     doc_->setTransform(motion * doc_->transform(), "Move event cloud (gizmo)", "manual");
   });
@@ -290,6 +354,7 @@ void MainWindow::buildMenus() {
   exportMenu->addAction("Registered event clouds (T, A+, A-)...", exports_, &ExportActions::exportClouds);
   exportMenu->addAction("Transform (JSON)...", exports_, &ExportActions::exportTransform);
   exportMenu->addAction("Events (CSV)...", exports_, &ExportActions::exportEvents);
+  exportMenu->addAction("Next touches (JSON)...", exports_, &ExportActions::exportNextTouches);
   QAction* snapshot = exportMenu->addAction(icon("snapshot"), "Snapshot (PNG)...", exports_, &ExportActions::exportSnapshot);
   exportMenu->addAction("Spectrogram of the trial (PNG)...", exports_, &ExportActions::exportSpectrogram);
   file->addSeparator();
@@ -344,6 +409,26 @@ void MainWindow::buildMenus() {
     connect(a, &QAction::toggled, this, [this, layer](bool on) {
       SceneStyle s = view_->scene().style();
       if (on) s.layers.insert(layer); else s.layers.erase(layer);
+      view_->setStyle(s);
+    });
+  }
+  // What colours the model points; the scalar bar names it.
+  QMenu* colorBy = viewMenu->addMenu("&Colour by");
+  auto* colorGroup = new QActionGroup(this);
+  colorGroup->setExclusive(true);
+  const std::pair<ColorBy, const char*> colorings[] = {
+      {ColorBy::F, "&F (probability of actuation)"},
+      {ColorBy::Evidence, "&Evidence (n+ + n-)"},
+      {ColorBy::Spread, "&Spread of F over the hypotheses"}};
+  for (const auto& [by, label] : colorings) {
+    QAction* a = colorBy->addAction(label);
+    a->setCheckable(true);
+    a->setChecked(by == ColorBy::F);
+    colorGroup->addAction(a);
+    colorBy_[static_cast<int>(by)] = a;
+    connect(a, &QAction::triggered, this, [this, by = by] {
+      SceneStyle s = view_->scene().style();
+      s.colorBy = by;
       view_->setStyle(s);
     });
   }
@@ -426,7 +511,35 @@ void MainWindow::sessionOpened() {
   registration_->refreshReport();
   refreshModelBanner();
   refreshScene(true);
+  refreshUncertainty(false);
   setWindowTitle("Actuate - " + QString::fromStdString(fs::path(doc_->folder().toStdString()).filename().string()) + "[*]");
+}
+
+QString MainWindow::uncertaintyBannerText() const { return uncertaintyBannerText_->text(); }
+
+QAction* MainWindow::colorByAction(ColorBy c) const { return colorBy_[static_cast<int>(c)]; }
+
+void MainWindow::refreshUncertainty(bool render) {
+  const RegistrationResult* score = doc_->hasSession() && doc_->hasModel() ? doc_->transformScore() : nullptr;
+  const QString text = score ? uncertaintyText(*score, !doc_->nextTouches().empty()) : QString();
+  if (!text.isEmpty()) uncertaintyBannerText_->setText(text);
+  uncertaintyBanner_->setVisible(!text.isEmpty());
+  if (!sceneFitted_) return;  // refreshScene gives the scene all of it
+  // refreshScene has just asked for the whole content, this included: no second build.
+  if (!render) return;
+  Uncertainty u = uncertaintyOf(*doc_);
+  const SceneContent& shown = view_->shownContent();
+  // A reset score clears what refreshScene just cleared: no second frame for nothing.
+  if (u.unconstrained.empty() && u.nextTouches.empty() && u.hypothesisEvents.empty() &&
+      shown.unconstrained.empty() && shown.nextTouches.empty() && shown.hypothesisEvents.empty() &&
+      !view_->building())
+    return;
+  // Built on the view's worker and swapped in (ModelView::editContent).
+  view_->editContent([u = std::move(u)](SceneContent& s) mutable {
+    s.unconstrained = std::move(u.unconstrained);
+    s.nextTouches = std::move(u.nextTouches);
+    s.hypothesisEvents = std::move(u.hypothesisEvents);
+  });
 }
 
 void MainWindow::refreshModelBanner() {
@@ -447,7 +560,15 @@ void MainWindow::refreshScene(bool fitCamera) {
   if (doc_->hasSession()) {
     c.model = doc_->modelCloud();
     if (const DensityResult* density = doc_->density())
-      if (density->F.size() == c.model.size()) c.F = density->F;
+      if (density->F.size() == c.model.size()) {
+        c.F = density->F;
+        c.evidence = evidenceOf(*density);
+        c.spread = density->spread;
+      }
+    Uncertainty u = uncertaintyOf(*doc_);
+    c.unconstrained = std::move(u.unconstrained);
+    c.nextTouches = std::move(u.nextTouches);
+    c.hypothesisEvents = std::move(u.hypothesisEvents);
     const Eigen::Matrix4d& T = doc_->transform();
     if (const DetectionResult* d = doc_->detection()) {
       c.T = transformPoints(d->clouds.tactile, T);
@@ -463,25 +584,15 @@ void MainWindow::refreshScene(bool fitCamera) {
     c.surface = doc_->modelMesh();
     for (const PointPair& p : doc_->pairs()) c.pairs.push_back({(T * p.source.homogeneous()).head<3>(), p.target});
   }
-  const SceneContent& shown = view_->scene().content();
+  // The VTK data is built on the view's worker and swapped in when ready (ModelView::showContent):
+  // the GUI thread only gathers the content. The swap renders once.
+  const SceneContent& shown = view_->shownContent();
   // Without a model the camera frames the events: fit it again once they first arrive.
   const bool eventsArrived = !doc_->hasModel() && shown.T.empty() && !c.T.empty();
-  if (fitCamera || !sceneFitted_ || eventsArrived) {
-    view_->setContent(std::move(c));
-    sceneFitted_ = doc_->hasSession();
-    sceneHadModel_ = doc_->hasModel();
-  } else if (shown.model.points == c.model.points && shown.functionalPoint == c.functionalPoint &&
-             shown.surface.has_value() == c.surface.has_value()) {
-    // Same model: only the events (and the density, when it came with them) change.
-    view_->scene().setEvents(std::move(c.T), std::move(c.aPlus), std::move(c.aMinus), std::move(c.pairs));
-    if (c.F.size() == shown.model.size() || c.F.empty()) view_->scene().setDensity(std::move(c.F), c.peak);
-  } else {
-    view_->scene().setContent(std::move(c));
-    sceneHadModel_ = doc_->hasModel();
-  }
+  view_->showContent(std::move(c), fitCamera || !sceneFitted_ || eventsArrived);
+  if (fitCamera || !sceneFitted_ || eventsArrived) sceneFitted_ = doc_->hasSession();
+  sceneHadModel_ = doc_->hasModel();
   refreshSelection(false);
-  if (view_->gizmoEnabled()) view_->placeGizmo();
-  view_->render();  // once: a frame costs tens of ms under software OpenGL
 }
 
 void MainWindow::refreshSelection(bool render) {
@@ -498,8 +609,8 @@ void MainWindow::refreshSelection(bool render) {
           if (std::find(trials.begin(), trials.end(), p.trial) != trials.end())
             points.push_back((T * p.position.homogeneous()).head<3>());
   }
-  view_->scene().setSelection(points);
-  if (render) view_->render();
+  view_->setSelection(points);  // drawn with the next frame (requested here, or the next swap)
+  if (render) view_->requestRender();
 }
 
 void MainWindow::onViewClicked(double x, double y) {
