@@ -248,7 +248,9 @@ void RegistrationPanel::refreshHypotheses() {
     const std::vector<Eigen::Vector3d> c = combinedEventCloud(d->clouds).points;
     for (int k = 0; k < n; ++k) {
       const PoseHypothesis& h = s->hypotheses[static_cast<std::size_t>(k)];
-      hypotheses_->setItem(k, 0, cell(QString::number(k + 1)));
+      // The first is the pose shown (the method's own choice); another may score lower within
+      // the noise, which is why the result is not confident.
+      hypotheses_->setItem(k, 0, cell(k == 0 ? QString("1 (shown)") : QString::number(k + 1)));
       hypotheses_->setItem(k, 1, cell(QString::number(std::sqrt(std::max(0.0, h.objective)) * 1000, 'f', 2)));
       hypotheses_->setItem(k, 2, cell(QString::number(std::sqrt(std::max(0.0, h.cost)) * 1000, 'f', 2)));
       hypotheses_->setItem(k, 3, cell(QString::number(h.inlierFraction * 100, 'f', 1)));

@@ -1,6 +1,7 @@
 // actuate: the workbench. `actuate [SESSION]`, `actuate --demo`.
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QDockWidget>
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QVTKOpenGLNativeWidget.h>
@@ -104,7 +105,10 @@ int main(int argc, char** argv) {
   QCommandLineOption model("model", "Open the session with this model (mesh or cloud) instead of "
                            "its manifest's, or for a session without one", "file");
   QCommandLineOption size("size", "Window size for --screenshot (WIDTHxHEIGHT)", "size", "1600x1000");
+  QCommandLineOption raise("raise", "Bring a dock to the front of its tab group (its title, e.g. "
+                           "Registration): for screenshots of a dock that shares its place", "dock");
   parser.addOption(demo);
+  parser.addOption(raise);
   parser.addOption(quitAfter);
   parser.addOption(screenshot);
   parser.addOption(size);
@@ -117,6 +121,20 @@ int main(int argc, char** argv) {
     if (wh.size() == 2) window.resize(wh[0].toInt(), wh[1].toInt());
   }
   window.show();
+  if (parser.isSet(raise)) {
+    QDockWidget* found = nullptr;
+    for (QDockWidget* d : window.findChildren<QDockWidget*>())
+      if (d->windowTitle().compare(parser.value(raise), Qt::CaseInsensitive) == 0) found = d;
+    if (!found) {
+      QStringList titles;
+      for (QDockWidget* d : window.findChildren<QDockWidget*>()) titles << d->windowTitle();
+      std::fprintf(stderr, "actuate: --raise: no dock '%s' (docks: %s)\n",
+                   parser.value(raise).toLocal8Bit().constData(),
+                   titles.join(", ").toLocal8Bit().constData());
+      return 2;
+    }
+    found->raise();
+  }
   if (parser.isSet(screenshot)) {
     window.setInteractive(false);
     const QString file = parser.value(screenshot);
