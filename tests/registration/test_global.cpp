@@ -14,24 +14,13 @@
 #include "model/PoseAnalysis.h"
 #include "model/Random.h"
 #include "model/Registration.h"
+#include "tests/registration/TestPoses.h"
 
 using namespace actuate;
+using actuate::test::boxMesh;
+using actuate::test::pose;
 
 namespace {
-
-// An axis-aligned box mesh centred at the origin, faces counter-clockwise seen from outside.
-Mesh boxMesh(const Eigen::Vector3d& size) {
-  Mesh m;
-  const Eigen::Vector3d h = size / 2;
-  for (int i = 0; i < 8; ++i)
-    m.vertices.emplace_back((i & 1 ? 1 : -1) * h.x(), (i & 2 ? 1 : -1) * h.y(), (i & 4 ? 1 : -1) * h.z());
-  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& f : faces) {
-    m.triangles.emplace_back(f[0], f[1], f[2]);
-    m.triangles.emplace_back(f[0], f[2], f[3]);
-  }
-  return m;
-}
 
 // A closed cylinder along z, radius r, length len, centred at the origin.
 Mesh cylinderMesh(double r, double len, int segments = 96) {
@@ -58,14 +47,6 @@ PointCloud sample(const Mesh& mesh, std::size_t n = 20000) {
   SamplingOptions o;
   o.count = n;
   return sampleSurface(mesh, o);
-}
-
-// A rigid transform from an axis-angle and a translation.
-Eigen::Matrix4d pose(const Eigen::Vector3d& axis, double degrees, const Eigen::Vector3d& t) {
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()).toRotationMatrix();
-  m.topRightCorner<3, 1>() = t;
-  return m;
 }
 
 // Model-frame contacts (and their outward normals) mapped into a robot frame by truth^-1, with

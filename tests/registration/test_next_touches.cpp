@@ -19,8 +19,11 @@
 #include "model/PoseAnalysis.h"
 #include "model/Random.h"
 #include "model/Registration.h"
+#include "tests/registration/TestPoses.h"
 
 using namespace actuate;
+using actuate::test::apply;
+using actuate::test::pose;
 
 namespace {
 
@@ -115,17 +118,6 @@ double rayToBoxes(const std::vector<Box>& boxes, const Eigen::Vector3d& o, const
     if (!miss) best = std::min(best, t0);
   }
   return best;
-}
-
-Eigen::Matrix4d pose(const Eigen::Vector3d& axis, double degrees, const Eigen::Vector3d& t) {
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()).toRotationMatrix();
-  m.topRightCorner<3, 1>() = t;
-  return m;
-}
-
-Eigen::Vector3d apply(const Eigen::Matrix4d& t, const Eigen::Vector3d& p) {
-  return t.topLeftCorner<3, 3>() * p + t.topRightCorner<3, 1>();
 }
 
 // Model-frame contacts (with outward normals) seen in the robot frame of the pose `truth`
