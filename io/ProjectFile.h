@@ -9,14 +9,16 @@
 //   "parameters": {"detection": {...}, "registration": {...}, "density": {...}},   optional
 //   "seed": {"transform": [[...4x4...]] or null, "pairs": [[sx, sy, sz, tx, ty, tz], ...]},
 //   "transform": {"matrix": [[...4x4...]], "made_by": "pairs+icp"} or null,   version 2 only
+//   "annotations": [{"trial": 7, "actuated": false, ...}, ...],   optional (io/AnnotationsFile.h)
 //   "output": "out/drill"                  optional default output folder
 // }
 //
 // Version 2 adds "transform": the result in use when the project was saved (a rigid 4x4,
 // row-major, robot -> model) and how it was made (transformOrigins()). Opening a project with
 // one uses it as it is; without one (null, or a version 1 file) the seed is registered from.
-// "annotations" is added to version 2 by a later version of actuate; this one refuses it with a
-// message saying so. Version 1 files are read (they have no "transform"); files are written as
+// "annotations" (version 2) holds the researcher's labels (model/Annotations.h), applied by the
+// workbench and by actuate-cli process alike; written only when there are any. Version 1 files
+// are read (they have no "transform"); files are written as
 // version 2.
 //
 // Reading is strict: an unknown key, a wrong type or a bad value is a FileError naming the file
@@ -28,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "model/Annotations.h"
 #include "model/Pipeline.h"
 
 namespace actuate {
@@ -62,6 +65,7 @@ struct Project {
   // project saved before anything was registered): the seed is registered from, as in
   // Pipeline::registerEvents.
   std::optional<StoredTransform> transform;
+  Annotations annotations;  // by trial id; empty: none
   std::filesystem::path output;  // empty: none
 };
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "Annotations.h"
 #include "Session.h"
 #include "Spectrogram.h"
 
@@ -133,6 +134,26 @@ struct TrialDetection {
   // Audio frames without evidence (non-finite samples; docs/detection.md, "Frames without
   // evidence") in the audio background window and in the actuation stage, left out of both.
   std::size_t audioBackgroundFramesLost = 0, audioStageFramesLost = 0;
+
+  // Annotations (model/Annotations.h) applied by EventDetector::detect. Where a value is manual,
+  // `actuated`/`actuationTime`/`touches[a]` above hold the researcher's value and `detected`
+  // below the detector's own, so a view can show both and say when they disagree.
+  bool excluded = false;            // left out of every cloud (an annotation's exclude: true)
+  bool actuatedManual = false;      // actuated (and actuationTime) come from an annotation
+  std::vector<char> touchManual;    // one per array: touches[a] comes from an annotation
+  std::string note;                 // the annotation's note
+  struct Detected {
+    bool actuated = false;
+    double actuationTime = std::numeric_limits<double>::quiet_NaN();
+    std::vector<char> touched;      // one per array
+    std::vector<double> touchTimes; // one per array; NaN where untouched
+  } detected;                       // always filled, manual values or not
+  bool anyManual() const;
+  // A manual actuation verdict that the detector contradicts (manual yes, detector no, or the
+  // reverse), or a manual touch/no-touch the detector contradicts.
+  bool actuationDisagrees() const;
+  bool touchDisagrees(std::size_t array) const;
+  bool disagrees() const;
 };
 
 struct CloudPoint {
@@ -169,6 +190,8 @@ struct DetectionResult {
   DetectionParams params;
   // One line per trial whose audio lost frames to non-finite samples (empty for finite audio).
   std::vector<std::string> warnings;
+  // What the annotations changed (all zero without annotations).
+  AnnotationCounts annotationCounts;
 };
 
 class EventDetector {
@@ -184,6 +207,15 @@ class EventDetector {
   void prepare(const DetectionParams& params, const std::function<bool(double)>& progress = {});
   // Thresholds the precomputed tables (preparing first if needed) and builds the clouds.
   DetectionResult detect(const DetectionParams& params,
+                         const std::function<bool(double)>& progress = {});
+  // The same with the researcher's annotations applied (model/Annotations.h): manual verdicts,
+  // onsets and touches replace the detector's, excluded trials contribute to no cloud. A manual
+  // touch at time t takes the cells that deviate (>= tactile sigma, against the trial's tactile
+  // background) over the n samples from t, weighted as the detector weighs them; when none
+  // does, the array's centre. Annotations must be valid for the session (validateAnnotations);
+  // an annotation of a trial the session lacks is ignored. Only thresholding reruns: the
+  // precomputed tables are reused, so re-applying annotations costs what a threshold change does.
+  DetectionResult detect(const DetectionParams& params, const Annotations& annotations,
                          const std::function<bool(double)>& progress = {});
 
   // Per sample of a trial's searched stage, how many channels deviate by at least sigma (what

@@ -56,7 +56,12 @@ class Pipeline {
   Pipeline(const Session& session, PointCloud modelCloud);
   ~Pipeline();
 
+  // Detection with the annotations set by setAnnotations (none by default).
   const DetectionResult& detect(const DetectionParams& params, const Progress& progress = {});
+  // The researcher's labels, applied by every later detect() (EventDetector::detect). Throws
+  // Error when they do not fit the session (validateAnnotations).
+  void setAnnotations(Annotations annotations);
+  const Annotations& annotations() const { return annotations_; }
   // Registers C onto P (registrationInput: contacts with normals and free space) by the
   // parameters' method, or ICP from the seed when one is given. Needs detect().
   const RegistrationResult& registerEvents(const RegistrationParams& params,
@@ -90,6 +95,7 @@ class Pipeline {
   PointCloud model_;
   std::unique_ptr<EventDetector> detector_;
   Registration registrationEngine_;
+  Annotations annotations_;
   std::optional<DetectionResult> detection_;
   std::optional<RegistrationResult> registration_;
   RegistrationParams registrationParams_;  // what registration_ was made with

@@ -27,7 +27,12 @@ struct TimelineTouch {
   int array = -1;  // index into Session::arrays
   std::string name;
   bool touched = false;
-  double time = std::numeric_limits<double>::quiet_NaN();  // the detector's touch time
+  double time = std::numeric_limits<double>::quiet_NaN();  // the touch time in use
+  // The touch (or its absence) is the researcher's (TrialDetection::touchManual); then
+  // detectedTouched/detectedTime are the detector's own, drawn faintly beside it.
+  bool manual = false;
+  bool detectedTouched = false;
+  double detectedTime = std::numeric_limits<double>::quiet_NaN();
 };
 
 // One trial's marks on the timeline.
@@ -44,6 +49,12 @@ struct TimelineTrial {
   // The last frame of the window that confirmed it (TrialDetection::actuationEndTime): the
   // timeline shades [actuationTime, actuationEndTime] as the rule's window. NaN when none.
   double actuationEndTime = std::numeric_limits<double>::quiet_NaN();
+  // The verdict and onset are the researcher's (TrialDetection::actuatedManual); the detector's
+  // own beside them. `excluded`: the trial is left out of the clouds (drawn hatched).
+  bool actuationManual = false;
+  bool detectedActuated = false;
+  double detectedActuationTime = std::numeric_limits<double>::quiet_NaN();
+  bool excluded = false;
   std::vector<TimelineTouch> touches;  // one per array of Session::arrays
   // The audio detector's searched frames (the actuation stage's): per frame, how many bands
   // deviate by at least sigma (EventDetector::audioCounts), and the frame's centre time.

@@ -113,6 +113,13 @@ class Document : public QObject {
   // `origin`: how the new transform was made (StoredTransform::madeBy).
   void setTransform(const Eigen::Matrix4d& transform, const QString& what,
                     const std::string& origin = "manual");
+  // The researcher's labels (model/Annotations.h), by trial id. Each change is one undo step
+  // ("Annotate trial 7: not actuated") and re-detects with the current parameters (thresholds
+  // only: the precomputed tables stay), so the clouds, the score and the density follow; the
+  // transform stays, as after a threshold change. A parameter change keeps every annotation.
+  const Annotations& annotations() const { return annotations_; }
+  // Replaces the trial's annotation (an empty one removes it). No-op when nothing changes.
+  void setAnnotation(const TrialAnnotation& annotation, const QString& what);
   void addPair(const PointPair& pair);
   void removePair(std::size_t index);
   // Fits the transform to the pairs (Umeyama); throws Error for degenerate pairs. Undoable.
@@ -137,6 +144,7 @@ class Document : public QObject {
   void applyParams(const PipelineParams& params);
   void applyTransform(const Eigen::Matrix4d& transform, const std::string& origin);
   void applyPairs(std::vector<PointPair> pairs);
+  void applyAnnotations(Annotations annotations);
   void applyModel(std::shared_ptr<const DocumentModel> model);
   std::shared_ptr<const DocumentModel> currentModel() const { return model_; }
 
@@ -163,6 +171,8 @@ class Document : public QObject {
   // nextTouches() changed (computed for a new score, or cleared).
   void nextTouchesChanged();
   void pairsChanged();
+  // annotations() changed (the detection that applies them follows as detectionChanged).
+  void annotationsChanged();
   // A stage's result went out of date, or back in date (views grey it out).
   void staleChanged();
   void busyChanged(bool busy);
@@ -201,6 +211,8 @@ class Document : public QObject {
   QString folder_;
   PipelineParams params_;
   std::vector<PointPair> pairs_;
+  Annotations annotations_;
+  Annotations detectionAnnotations_;  // what detection_ applied
   Eigen::Matrix4d transform_ = Eigen::Matrix4d::Identity();
   std::string transformOrigin_ = "none";
   SamplingOptions sampling_;  // how a mesh model became the cloud (kept for the project file)
