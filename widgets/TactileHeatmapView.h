@@ -59,6 +59,9 @@ class TactileHeatmapView : public QWidget {
 
  signals:
   void modeChanged(actuate::TactileHeatmapView::Mode mode);
+  // The user clicked cell `cell` of array `array` (index into Session::arrays): the workbench
+  // offers a manual touch of that array at the frame's time (issue 17).
+  void cellClicked(int array, int cell);
 
  protected:
   void paintEvent(QPaintEvent* event) override;

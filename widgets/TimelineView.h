@@ -71,6 +71,11 @@ class TimelineView : public QWidget {
  signals:
   // The user clicked or dragged the cursor to this time.
   void cursorMoved(double seconds);
+  // The user dragged the chosen trial's actuation onset mark, or array `array`'s touch mark
+  // (index into Session::arrays), to `seconds` and let go: the workbench makes it a manual
+  // value (issue 17). A press near a mark grabs it; elsewhere the press moves the cursor.
+  void actuationDragged(double seconds);
+  void touchDragged(int array, double seconds);
   void viewRangeChanged(double t0, double t1);
 
  protected:
