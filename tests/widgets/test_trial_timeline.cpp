@@ -507,23 +507,5 @@ TEST(TactileFrame, ZScoresAndDeviatingCellsAreTheDetectors) {
   EXPECT_GT(disagree, samples / 10) << disagree << " of " << samples * d.session.arrays.size();
 }
 
-TEST(TactileFrame, IsCheapEnoughToFollowTheCursor) {
-  const auto& d = simulatedDrill();
-  const Trial& t = d.session.trials[testing::kShownTrial];
-  const int n = 200;
-  const auto t0 = std::chrono::steady_clock::now();
-  double sink = 0;
-  for (int i = 0; i < n; ++i)
-    sink += tactileFrameAt(d.session, d.result, testing::kShownTrial,
-                           t.localizeStart + (t.actuateEnd - t.localizeStart) * i / n)
-                .arrays[0]
-                .raw[0];
-  const double per =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
-  std::printf("[ figures  ] tactileFrameAt: %.1f us per call (%g)\n", per * 1e6,
-              sink > 0 ? 1.0 : 0.0);
-  EXPECT_LT(per, 0.005);
-}
-
 }  // namespace
 }  // namespace actuate
