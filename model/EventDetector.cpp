@@ -368,9 +368,96 @@ void appendFreeSpace(const PoseTrack& track, double begin, double end, const Fre
   out.insert(out.end(), kept.rbegin(), kept.rend());
 }
 
+
+// The cells that deviate by at least sigma in `rows` consecutive rows of deviations (`dev`, rows
+// x cells), each weighted by its largest deviation over them, and their weighted centroid (the
+// array's centre when none deviates); then the centroid mapped by the array's pose at
+// touch.time. The detector's confirming run and a manual touch are located alike.
+void locateTouch(const Session& session, std::size_t a, const float* dev, std::size_t rows,
+                 float sigma, ArrayTouch& touch) {
+  const TactileArrayLayout& layout = session.arrays[a];
+  const auto ucells = static_cast<std::size_t>(layout.cellCount());
+  std::vector<float> weight(ucells, 0.0f);
+  for (std::size_t s = 0; s < rows; ++s)
+    for (std::size_t cidx = 0; cidx < ucells; ++cidx) {
+      const float d = dev[s * ucells + cidx];
+      if (d >= sigma) weight[cidx] = std::max(weight[cidx], d);
+    }
+  double total = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (std::size_t cidx = 0; cidx < ucells; ++cidx)
+    if (weight[cidx] > 0) {
+      touch.cells.push_back(static_cast<int>(cidx));
+      touch.cellWeights.push_back(weight[cidx]);
+      centroid += weight[cidx] * layout.cellCentre(static_cast<int>(cidx));
+      total += weight[cidx];
+    }
+  touch.centroidLocal = total > 0 ? Eigen::Vector3d(centroid / total) : Eigen::Vector3d::Zero();
+  const auto poseIt = session.poses.find(layout.name);
+  const Pose pose = poseIt != session.poses.end() ? poseIt->second.at(touch.time) : Pose{};
+  touch.pointRobot = pose.apply(touch.centroidLocal);
+}
+
+// A touch of array `a` at `time` set by hand: located over the n samples from the first at or
+// after `time`, their deviations measured against the trial's tactile background `bg` as the
+// detector measures them. The samples may lie outside the localization stage (the precomputed
+// table's span), so they are read from the session itself.
+void manualTouch(const Session& session, std::size_t a, double time, const ChannelBackground& bg,
+                 const ChannelDetectorParams& p, ArrayTouch& touch) {
+  const TactileData& D = session.tactile;
+  const int cells = session.arrays[a].cellCount();
+  const auto ucells = static_cast<std::size_t>(cells);
+  touch.touched = true;
+  touch.time = time;
+  touch.cells.clear();
+  touch.cellWeights.clear();
+  std::vector<float> dev;
+  std::size_t rows = 0;
+  if (bg.mean.size() == ucells && bg.std.size() == ucells) {
+    const std::size_t first = lowerTime(D.times, time);
+    rows = std::min(static_cast<std::size_t>(std::max(1, p.n)),
+                    D.times.size() > first ? D.times.size() - first : 0);
+    dev.resize(rows * ucells);
+    const int offset = session.columnOffset(static_cast<int>(a));
+    for (std::size_t s = 0; s < rows; ++s)
+      deviations(D.values.data() + (first + s) * static_cast<std::size_t>(D.totalCells) + offset,
+                 bg, cells, p.twoSided, dev.data() + s * ucells);
+  }
+  locateTouch(session, a, dev.data(), rows, static_cast<float>(p.sigma), touch);
+}
+
+bool sameTime(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
 }  // namespace
 
+bool TrialDetection::anyManual() const {
+  if (actuatedManual || excluded || !note.empty()) return true;
+  return std::any_of(touchManual.begin(), touchManual.end(), [](char m) { return m != 0; });
+}
+
+bool TrialDetection::actuationDisagrees() const {
+  return actuatedManual && actuated != detected.actuated;
+}
+
+bool TrialDetection::touchDisagrees(std::size_t array) const {
+  if (array >= touchManual.size() || !touchManual[array] || array >= touches.size()) return false;
+  const bool detectedTouched = array < detected.touched.size() && detected.touched[array];
+  return touches[array].touched != detectedTouched;
+}
+
+bool TrialDetection::disagrees() const {
+  if (actuationDisagrees()) return true;
+  for (std::size_t a = 0; a < touchManual.size(); ++a)
+    if (touchDisagrees(a)) return true;
+  return false;
+}
+
 DetectionResult EventDetector::detect(const DetectionParams& params,
+                                      const std::function<bool(double)>& progress) {
+  return detect(params, Annotations{}, progress);
+}
+
+DetectionResult EventDetector::detect(const DetectionParams& params, const Annotations& annotations,
                                       const std::function<bool(double)>& progress) {
   prepare(params, progress);
   const Cache& c = *cache_;
@@ -384,6 +471,7 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
     const int i = session_.arrayIndex(name);
     if (i >= 0) localizes[static_cast<std::size_t>(i)] = 1;
   }
+  AnnotationCounts& counts = out.annotationCounts;
 
   out.trials.resize(session_.trials.size());
   for (std::size_t ti = 0; ti < session_.trials.size(); ++ti) {
@@ -431,8 +519,7 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
     td.touches.resize(session_.arrays.size());
     td.tactileBackgrounds.resize(session_.arrays.size());
     for (std::size_t a = 0; a < session_.arrays.size(); ++a) {
-      const TactileArrayLayout& layout = session_.arrays[a];
-      const int cells = layout.cellCount();
+      const int cells = session_.arrays[a].cellCount();
       const auto& tab = c.tactile[ti][a];
       td.tactileBackgrounds[a] = tab.background;
       ArrayTouch& touch = td.touches[a];
@@ -450,28 +537,78 @@ DetectionResult EventDetector::detect(const DetectionParams& params,
       touch.touched = true;
       touch.time = session_.tactile.times[tab.firstSample + *trun];
       // Cells that deviate during the confirming run, weighted by their largest deviation.
-      std::vector<float> weight(ucells, 0.0f);
-      for (std::size_t s = *trun; s < *trun + static_cast<std::size_t>(std::max(1, params.tactile.n)); ++s)
-        for (std::size_t cidx = 0; cidx < ucells; ++cidx) {
-          const float d = tab.dev[s * ucells + cidx];
-          if (d >= sigmaT) weight[cidx] = std::max(weight[cidx], d);
+      locateTouch(session_, a, tab.dev.data() + *trun * ucells,
+                  static_cast<std::size_t>(std::max(1, params.tactile.n)), sigmaT, touch);
+    }
+
+    // The detector's own verdicts, kept whatever the annotations say.
+    td.detected.actuated = td.actuated;
+    td.detected.actuationTime = td.actuationTime;
+    td.detected.touched.resize(session_.arrays.size());
+    td.detected.touchTimes.resize(session_.arrays.size());
+    for (std::size_t a = 0; a < session_.arrays.size(); ++a) {
+      td.detected.touched[a] = td.touches[a].touched ? 1 : 0;
+      td.detected.touchTimes[a] = td.touches[a].touched ? td.touches[a].time
+                                                        : std::numeric_limits<double>::quiet_NaN();
+    }
+    td.touchManual.assign(session_.arrays.size(), 0);
+
+    // The researcher's labels replace the detector's values before any cloud is built, so the
+    // clouds follow them exactly as they follow detected events.
+    const auto annIt = annotations.find(trial.index);
+    if (annIt != annotations.end()) {
+      const TrialAnnotation& ann = annIt->second;
+      td.note = ann.note;
+      td.excluded = ann.excluded();
+      if (ann.actuated || ann.actuationTime) {
+        td.actuatedManual = true;
+        const bool yes = ann.actuated.value_or(true);
+        // A manual "yes" without an onset keeps the detector's onset when it has one.
+        const double onset =
+            !yes                ? std::numeric_limits<double>::quiet_NaN()
+            : ann.actuationTime ? *ann.actuationTime
+                                : td.detected.actuationTime;
+        // The confirming window describes the detector's onset only.
+        if (!(yes && td.detected.actuated && sameTime(onset, td.detected.actuationTime))) {
+          td.actuationEndTime = std::numeric_limits<double>::quiet_NaN();
+          td.actuationDeviatingFrames = 0;
         }
-      double total = 0;
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (std::size_t cidx = 0; cidx < ucells; ++cidx)
-        if (weight[cidx] > 0) {
-          touch.cells.push_back(static_cast<int>(cidx));
-          touch.cellWeights.push_back(weight[cidx]);
-          centroid += weight[cidx] * layout.cellCentre(static_cast<int>(cidx));
-          total += weight[cidx];
+        td.actuated = yes;
+        td.actuationTime = onset;
+      }
+      for (const auto& [name, time] : ann.touches) {
+        const int ai = session_.arrayIndex(name);
+        if (ai < 0) continue;  // validateAnnotations refuses these; here they are ignored
+        const auto a = static_cast<std::size_t>(ai);
+        td.touchManual[a] = 1;
+        ArrayTouch& touch = td.touches[a];
+        if (time) {
+          manualTouch(session_, a, *time, td.tactileBackgrounds[a], params.tactile, touch);
+        } else {
+          const double firstSampleTime = touch.firstSampleTime;
+          touch = ArrayTouch{};
+          touch.array = ai;
+          touch.firstSampleTime = firstSampleTime;
         }
-      touch.centroidLocal = total > 0 ? Eigen::Vector3d(centroid / total) : Eigen::Vector3d::Zero();
+      }
+      if (!ann.empty()) ++counts.trials;
+      if (td.actuatedManual) ++counts.actuated;
+      for (char m : td.touchManual) counts.touches += m ? 1 : 0;
+      if (td.excluded) ++counts.excluded;
+      if (!td.note.empty()) ++counts.notes;
+      if (td.disagrees()) ++counts.disagreements;
+    }
+    if (td.excluded) continue;  // an excluded trial says nothing about the object
+
+    // T: the localization arrays' touches.
+    for (std::size_t a = 0; a < session_.arrays.size(); ++a) {
+      const ArrayTouch& touch = td.touches[a];
+      if (!touch.touched || !localizes[a]) continue;
+      const TactileArrayLayout& layout = session_.arrays[a];
       const auto poseIt = session_.poses.find(layout.name);
-      const Pose pose = poseIt != session_.poses.end() ? poseIt->second.at(touch.time) : Pose{};
-      touch.pointRobot = pose.apply(touch.centroidLocal);
-      if (!localizes[a]) continue;
-      const Eigen::Vector3d normal =
-          poseIt != session_.poses.end() ? outwardNormal(pose) : Eigen::Vector3d::Zero();
+      const bool hasPose = poseIt != session_.poses.end();
+      const Pose pose = hasPose ? poseIt->second.at(touch.time) : Pose{};
+      const Eigen::Vector3d normal = hasPose ? outwardNormal(pose) : Eigen::Vector3d::Zero();
       if (params.densePerCell) {
         for (int cell : touch.cells)
           out.clouds.tactile.push_back({pose.apply(layout.cellCentre(cell)), trial.index,

@@ -148,6 +148,7 @@ struct TrialDetection {
     std::vector<char> touched;      // one per array
     std::vector<double> touchTimes; // one per array; NaN where untouched
   } detected;                       // always filled, manual values or not
+  // A manual verdict or touch, an exclusion or a note applies to the trial.
   bool anyManual() const;
   // A manual actuation verdict that the detector contradicts (manual yes, detector no, or the
   // reverse), or a manual touch/no-touch the detector contradicts.

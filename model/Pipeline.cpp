@@ -53,11 +53,21 @@ void Pipeline::requireModel(const char* stage) const {
 Pipeline::~Pipeline() = default;
 
 const DetectionResult& Pipeline::detect(const DetectionParams& params, const Progress& progress) {
-  detection_ = detector_->detect(params, progress);
+  detection_ = detector_->detect(params, annotations_, progress);
   // The clouds changed: the old registration no longer describes them.
   registration_.reset();
   densityStale_ = true;
   return *detection_;
+}
+
+void Pipeline::setAnnotations(Annotations annotations) {
+  validateAnnotations(session_, annotations);
+  annotations_ = std::move(annotations);
+  // The clouds the current detection, registration and density were made from no longer hold:
+  // they are dropped until the next detect(), which applies the new labels.
+  detection_.reset();
+  registration_.reset();
+  densityStale_ = true;
 }
 
 const RegistrationResult& Pipeline::registerEvents(const RegistrationParams& params,
