@@ -26,7 +26,7 @@ if(ACTUATE_BUILD_GUI)
   # real window; the executable adds only main().
   add_library(actuate_gui STATIC gui/MainWindow.cpp gui/Document.cpp gui/Commands.cpp
     gui/Application.cpp gui/Feedback.cpp gui/SessionLoader.cpp gui/FileActions.cpp
-    gui/ExportActions.cpp gui/TrialPanel.cpp gui/RegistrationPanel.cpp gui/TrialInspector.cpp)
+    gui/ExportActions.cpp gui/TrialPanel.cpp gui/RegistrationPanel.cpp gui/TrialInspector.cpp gui/AnnotationPanel.cpp)
   target_link_libraries(actuate_gui PUBLIC actuate_widgets actuate_app_common actuate_resources Qt5::Concurrent
     PRIVATE actuate_warnings)
   set_target_properties(actuate_gui PROPERTIES AUTOMOC ON)

@@ -1,6 +1,7 @@
 #include "widgets/TactileHeatmapView.h"
 
 #include <QFontMetricsF>
+#include <QMouseEvent>
 #include <QPainter>
 #include <QStringList>
 #include <algorithm>
@@ -205,6 +206,23 @@ QRectF TactileHeatmapView::arrayRect(int array) const {
   const Layout l = layoutFor(size());
   if (array < 0 || array >= static_cast<int>(l.grids.size())) return {};
   return l.grids[static_cast<std::size_t>(array)];
+}
+
+void TactileHeatmapView::mousePressEvent(QMouseEvent* event) {
+  if (event->button() != Qt::LeftButton || !hasFrame()) return QWidget::mousePressEvent(event);
+  const Layout l = layoutFor(size());
+  const QPointF at = event->localPos();
+  for (std::size_t i = 0; i < l.grids.size() && i < d_->frame.arrays.size(); ++i) {
+    const QRectF& g = l.grids[i];
+    if (!g.contains(at) || !(l.cell > 0)) continue;
+    const auto& a = d_->frame.arrays[i];
+    const int col = std::clamp(static_cast<int>((at.x() - g.left()) / l.cell), 0, a.cols - 1);
+    const int row = std::clamp(static_cast<int>((at.y() - g.top()) / l.cell), 0, a.rows - 1);
+    event->accept();
+    emit cellClicked(static_cast<int>(i), row * a.cols + col);
+    return;
+  }
+  QWidget::mousePressEvent(event);
 }
 
 QRectF TactileHeatmapView::cellRect(int array, int cell) const {

@@ -88,6 +88,11 @@ struct TimelineView::Internals {
   double cursor = 0;
   double v0 = 0, v1 = 1;
   bool dragging = false;
+  // A mark being dragged (press x, current x; `moved` once it left the press by 2 pixels).
+  enum class GrabKind { None, Actuation, Touch } grab = GrabKind::None;
+  int grabArray = -1;
+  double pressX = 0, grabX = 0;
+  bool grabMoved = false;
   // The static layer (everything but the cursor) at the widget's size, so that moving the
   // cursor repaints with one blit.
   mutable QImage cache;
@@ -105,6 +110,11 @@ struct TimelineView::Internals {
     const double full = timeline.t1 - timeline.t0;
     return std::min(full, std::max(0.02, 8 * frame));
   }
+};
+
+struct TimelineView::Grab {
+  Internals::GrabKind kind = Internals::GrabKind::None;
+  int array = -1;
 };
 
 struct TimelineView::Layout {
@@ -157,6 +167,7 @@ const TrialTimeline& TimelineView::timeline() const { return d_->timeline; }
 bool TimelineView::hasTimeline() const { return d_->has; }
 
 void TimelineView::clear() {
+  d_->grab = Internals::GrabKind::None;
   d_->timeline = {};
   d_->has = false;
   invalidate();
@@ -219,6 +230,7 @@ void TimelineView::resetView() {
 
 QColor TimelineView::cursorColor() { return QColor(255, 0, 200); }
 QColor TimelineView::detectionColor() { return QColor(235, 40, 40); }
+QColor TimelineView::manualColor() { return QColor(0, 200, 255); }
 
 QColor TimelineView::stageColor(StageKind kind) {
   switch (kind) {
@@ -352,7 +364,16 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
           << tr("Whole session");
     } else if (current) {
       const QString trial = tr("Trial %1").arg(current->index);
-      if (current->actuated) {
+      if (current->actuationManual) {
+        if (current->actuated) {
+          const QString at = QString::number(current->actuationTime, 'f', 3);
+          titles << tr("%1 \u00b7 actuation at %2 s (manual)").arg(trial, at)
+                 << tr("%1 \u00b7 manual at %2 s").arg(trial, at) << trial;
+        } else {
+          titles << tr("%1 \u00b7 not actuated (manual)").arg(trial)
+                 << tr("%1 \u00b7 not actuated").arg(trial) << trial;
+        }
+      } else if (current->actuated) {
         const QString at = QString::number(current->actuationTime, 'f', 3);
         titles << tr("%1 \u00b7 actuation detected at %2 s").arg(trial, at)
                << tr("%1 \u00b7 actuation at %2 s").arg(trial, at) << trial;
@@ -361,6 +382,8 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
                << tr("%1 \u00b7 no actuation").arg(trial) << trial;
       }
     }
+    if (current && current->excluded && !tl.wholeSession)
+      for (QString& t : titles) t += tr(" \u00b7 excluded");
     if (titles.isEmpty()) titles << QString();
     const QString title = titles.front();
     QFont bold = l.font;
@@ -368,14 +391,21 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
     const QFontMetricsF bfm(bold);
     struct Item {
       QString full, brief;
-      int kind;  // 0..3: a stage (swatch), 4: touch tick, 5: detection line
+      int kind;  // 0..3: a stage (swatch), 4: touch tick, 5: detection line, 6: manual mark
     };
-    const std::array<Item, 6> items = {{{tr("tactile background"), tr("tactile bg"), 0},
-                                        {tr("localization"), tr("localization"), 1},
-                                        {tr("touch"), tr("touch"), 4},
-                                        {tr("audio background"), tr("audio bg"), 2},
-                                        {tr("actuation"), tr("actuation"), 3},
-                                        {tr("detected actuation"), tr("detected"), 5}}};
+    std::vector<Item> items = {{tr("tactile background"), tr("tactile bg"), 0},
+                               {tr("localization"), tr("localization"), 1},
+                               {tr("touch"), tr("touch"), 4},
+                               {tr("audio background"), tr("audio bg"), 2},
+                               {tr("actuation"), tr("actuation"), 3},
+                               {tr("detected actuation"), tr("detected"), 5}};
+    // The manual colour joins the legend only where a manual mark is drawn.
+    bool anyManual = false;
+    for (const auto& t : tl.trials) {
+      anyManual = anyManual || t.actuationManual;
+      for (const auto& touch : t.touches) anyManual = anyManual || touch.manual;
+    }
+    if (anyManual) items.push_back({tr("manual"), tr("manual"), 6});
     const std::array<StageKind, 4> kinds = {StageKind::TactileBackground, StageKind::Localization,
                                             StageKind::AudioBackground, StageKind::Actuation};
     const double sw = std::round(l.sfh * 0.75);
@@ -403,7 +433,7 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
         p.drawRect(r.adjusted(0.5, 0.5, -0.5, -0.5));
       } else {
         p.fillRect(QRectF(std::round(r.center().x()) - 1, r.top() - 1, 2, r.height() + 2),
-                   it.kind == 4 ? ink : detectionColor());
+                   it.kind == 4 ? ink : it.kind == 6 ? manualColor() : detectionColor());
       }
       x += sw + 4;
       const QString text = brief ? it.brief : it.full;
@@ -454,15 +484,31 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
                  withAlpha(c, isCurrent || !tl.wholeSession ? 170 : 110));
     }
     if (dense && !isCurrent) continue;
+    // The detector's own mark where a manual value replaced it: faint, dashed (drawn first).
+    auto replaced = [&](double time, const QRectF& lane, const QColor& c) {
+      const double x = std::floor(X(time));
+      for (double y = lane.top(); y < lane.bottom(); y += 4)
+        p.fillRect(QRectF(x, y, 1, std::min(2.0, lane.bottom() - y)), withAlpha(c, 140));
+    };
+    for (const auto& touch : t.touches)
+      if (touch.manual && touch.detectedTouched && (!touch.touched || touch.detectedTime != touch.time))
+        replaced(touch.detectedTime, l.tactileLane, ink);
+    if (t.actuationManual && t.detectedActuated &&
+        (!t.actuated || t.detectedActuationTime != t.actuationTime))
+      replaced(t.detectedActuationTime, l.audioLane, detectionColor());
     for (const auto& touch : t.touches) {
       if (!touch.touched) continue;
       const double x = X(touch.time);
-      p.fillRect(QRectF(std::floor(x) - 1, l.tactileLane.top(), 2, l.tactileLane.height()), ink);
+      // A manual touch is wider and in the manual colour.
+      if (touch.manual)
+        p.fillRect(QRectF(std::floor(x) - 1, l.tactileLane.top(), 3, l.tactileLane.height()), manualColor());
+      else
+        p.fillRect(QRectF(std::floor(x) - 1, l.tactileLane.top(), 2, l.tactileLane.height()), ink);
     }
     if (t.actuated) {
       const double x = X(t.actuationTime);
-      p.fillRect(QRectF(std::floor(x) - 1, l.audioLane.top(), 2, l.audioLane.height()),
-                 detectionColor());
+      p.fillRect(QRectF(std::floor(x) - 1, l.audioLane.top(), t.actuationManual ? 3 : 2, l.audioLane.height()),
+                 t.actuationManual ? manualColor() : detectionColor());
     }
   }
   p.restore();
@@ -599,36 +645,72 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
   p.drawLine(QPointF(cr.left(), yk), QPointF(cr.right(), yk));
   p.restore();
 
-  // --- Detected actuation(s): a line across spectrogram and counts, labelled ---
+  // --- Excluded trials: hatched over the spectrogram and counts, labelled ---
+  {
+    p.save();
+    p.setClipRect(QRectF(spec.left(), spec.top(), spec.width(), cr.bottom() - spec.top()));
+    p.setFont(l.small);
+    for (const auto& t : tl.trials) {
+      if (!t.excluded || t.stages.empty()) continue;
+      double a = t.stages.front().start, b = t.stages.front().end;
+      for (const auto& st : t.stages) a = std::min(a, st.start), b = std::max(b, st.end);
+      const QRectF span(X(a), spec.top(), std::max(1.0, X(b) - X(a)), cr.bottom() - spec.top());
+      if (span.right() < spec.left() || span.left() > spec.right()) continue;
+      p.fillRect(span, QBrush(QColor(150, 150, 150, 190), Qt::BDiagPattern));
+      if (dense && &t != current) continue;
+      const QString label = tr("excluded");
+      const double w = sfm.horizontalAdvance(label) + 8;
+      const double cx = std::clamp(span.center().x(), spec.left() + w / 2, spec.right() - w / 2);
+      drawTag(p, QPointF(cx - w / 2, spec.bottom() - l.sfh - 8), label, QColor(90, 90, 90, 220), Qt::white);
+    }
+    p.restore();
+  }
+
+  // --- Actuation(s): a line across spectrogram and counts, labelled; a manual onset in the
+  // manual colour with an "M" tag, the detector's own onset it replaced dashed beside it ---
   {
     p.save();
     p.setClipRect(QRectF(spec.left(), spec.top(), spec.width(), cr.bottom() - spec.top()));
     p.setFont(l.small);
     // Lines first, then the labels over them; labels never overlap one another.
-    std::vector<const TimelineTrial*> labelled;
+    std::vector<const TimelineTrial*> labelled, overruled;
     for (const auto& t : tl.trials) {
+      if (t.actuationManual && t.detectedActuated &&
+          (!t.actuated || t.detectedActuationTime != t.actuationTime)) {
+        const double x = std::floor(X(t.detectedActuationTime)) + 0.5;
+        if (x >= spec.left() - 1 && x <= spec.right() && !(dense && &t != current)) {
+          p.setPen(QPen(withAlpha(detectionColor(), 150), 1, Qt::DashLine));
+          p.drawLine(QPointF(x, spec.top()), QPointF(x, spec.bottom()));
+          p.drawLine(QPointF(x, cr.top()), QPointF(x, cr.bottom()));
+          if (!t.actuated) overruled.push_back(&t);
+        }
+      }
       if (!t.actuated) continue;
+      const QColor c = t.actuationManual ? manualColor() : detectionColor();
       const double x = std::floor(X(t.actuationTime));
       if (x < spec.left() - 1 || x > spec.right()) continue;
       if (dense && &t != current) {
-        p.fillRect(QRectF(x, spec.top(), 1, 6), detectionColor());
+        p.fillRect(QRectF(x, spec.top(), 1, 6), c);
         continue;
       }
       // The rule's confirming window, first to last frame: a bar along the spectrogram's foot
-      // (the counts strip below shows its frames' counts).
-      if (std::isfinite(t.actuationEndTime) && t.actuationEndTime > t.actuationTime) {
+      // (the counts strip below shows its frames' counts). A manual onset has no such window.
+      if (!t.actuationManual && std::isfinite(t.actuationEndTime) &&
+          t.actuationEndTime > t.actuationTime) {
         const double xe = std::floor(X(t.actuationEndTime));
-        p.fillRect(QRectF(x, spec.bottom() - 4, std::max(1.0, xe - x + 1), 4), detectionColor());
+        p.fillRect(QRectF(x, spec.bottom() - 4, std::max(1.0, xe - x + 1), 4), c);
       }
-      p.fillRect(QRectF(x - 1, spec.top(), 2, spec.height()), detectionColor());
-      p.fillRect(QRectF(x - 1, cr.top(), 2, cr.height()), withAlpha(detectionColor(), 200));
+      p.fillRect(QRectF(x - 1, spec.top(), 2, spec.height()), c);
+      p.fillRect(QRectF(x - 1, cr.top(), 2, cr.height()), withAlpha(c, 200));
       labelled.push_back(&t);
     }
     double lastLabelRight = -1e9;
     for (const TimelineTrial* t : labelled) {
       const double x = std::floor(X(t->actuationTime));
       const QString label =
-          tl.rule == AudioRule::Transient
+          t->actuationManual
+              ? tr("M actuation %1 s (manual)").arg(t->actuationTime, 0, 'f', 3)
+          : tl.rule == AudioRule::Transient
               ? tr("actuation %1 s (transient: %2 of %3)")
                     .arg(t->actuationTime, 0, 'f', 3)
                     .arg(tl.transientN)
@@ -638,8 +720,20 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
       double lx = x + 4;
       if (lx + w > spec.right()) lx = x - 4 - w;
       if (lx <= lastLabelRight + 4) continue;
-      const QRectF box =
-          drawTag(p, QPointF(lx, spec.top() + 3), label, QColor(0, 0, 0, 170), Qt::white);
+      const QRectF box = drawTag(p, QPointF(lx, spec.top() + 3), label,
+                                 t->actuationManual ? QColor(0, 90, 130, 220) : QColor(0, 0, 0, 170),
+                                 Qt::white);
+      lastLabelRight = box.right();
+    }
+    // A detected actuation the researcher overruled ("not actuated"): its dashed line says so.
+    for (const TimelineTrial* t : overruled) {
+      const double x = std::floor(X(t->detectedActuationTime));
+      const QString label = tr("M not actuated (detector: %1 s)").arg(t->detectedActuationTime, 0, 'f', 3);
+      const double w = sfm.horizontalAdvance(label) + 8;
+      double lx = x + 4;
+      if (lx + w > spec.right()) lx = x - 4 - w;
+      if (lx <= lastLabelRight + 4) continue;
+      const QRectF box = drawTag(p, QPointF(lx, spec.top() + 3), label, QColor(0, 90, 130, 220), Qt::white);
       lastLabelRight = box.right();
     }
     p.restore();
@@ -790,6 +884,22 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
 
 void TimelineView::paintCursor(QPainter& p, const Layout& l) const {
   if (!d_->has || !l.ok) return;
+  // A mark being dragged: where it would go, in the manual colour, with its time.
+  if (d_->grab != Internals::GrabKind::None && d_->grabMoved) {
+    const double gx = std::floor(std::clamp(d_->grabX, l.spec.left(), l.spec.right() - 1));
+    const bool touch = d_->grab == Internals::GrabKind::Touch;
+    const QColor m = manualColor();
+    const double top = touch ? l.tactileLane.top() : l.audioLane.top();
+    p.fillRect(QRectF(gx - 1, top, 3, l.count.bottom() - top), withAlpha(m, 220));
+    p.setFont(l.small);
+    const double t = timeAtX(std::clamp(d_->grabX + 0.5, l.spec.left(), l.spec.right() - 0.5));
+    const QString label = touch ? tr("touch \u2192 %1 s").arg(t, 0, 'f', 3) : tr("actuation \u2192 %1 s").arg(t, 0, 'f', 3);
+    const QFontMetricsF sfm(l.small);
+    const double w = sfm.horizontalAdvance(label) + 8;
+    double lx = gx + 4;
+    if (lx + w > l.spec.right()) lx = gx - 4 - w;
+    drawTag(p, QPointF(lx, l.spec.top() + l.sfh + 8), label, QColor(0, 90, 130, 230), Qt::white);
+  }
   const double x = l.spec.left() + (d_->cursor - d_->v0) / (d_->v1 - d_->v0) * l.spec.width();
   const int xi = static_cast<int>(std::floor(x));
   const QColor c = cursorColor();
@@ -873,6 +983,35 @@ void TimelineView::zoomAround(double seconds, double factor) {
   emit viewRangeChanged(d_->v0, d_->v1);
 }
 
+TimelineView::Grab TimelineView::grabAt(const QPointF& at) const {
+  Grab g;
+  if (!d_->has) return g;
+  const TrialTimeline& tl = d_->timeline;
+  const TimelineTrial* current = nullptr;
+  for (const auto& t : tl.trials)
+    if (t.trial == tl.trial) current = &t;
+  if (!current) return g;
+  const Layout l = layoutFor(size());
+  constexpr double reach = 4;  // pixels either side of a mark's drawn column
+  auto distance = [&](double t) { return std::abs(std::floor(xAtTime(t)) - at.x()); };
+  // Touches are marked in the tactile lane; the onset across the audio lane, spectrogram and
+  // counts.
+  if (at.y() >= l.tactileLane.top() - reach && at.y() <= l.tactileLane.bottom() + reach / 2) {
+    double best = reach + 1;
+    for (const auto& touch : current->touches)
+      if (touch.touched && std::isfinite(touch.time) && distance(touch.time) < best) {
+        best = distance(touch.time);
+        g.kind = Internals::GrabKind::Touch;
+        g.array = touch.array;
+      }
+    if (g.kind != Internals::GrabKind::None) return g;
+  }
+  if (current->actuated && std::isfinite(current->actuationTime) && at.y() >= l.audioLane.top() - 1 &&
+      at.y() <= l.count.bottom() && distance(current->actuationTime) <= reach)
+    g.kind = Internals::GrabKind::Actuation;
+  return g;
+}
+
 void TimelineView::mousePressEvent(QMouseEvent* event) {
   if (event->button() != Qt::LeftButton || !d_->has) return QWidget::mousePressEvent(event);
   // Only presses on the plots (lanes, spectrogram, counts and the time axis) move the cursor.
@@ -880,19 +1019,59 @@ void TimelineView::mousePressEvent(QMouseEvent* event) {
   const QRectF plots(l.spec.left() - 4, l.tactileLane.top() - 8, l.spec.width() + 8,
                      l.bottomRowTop - l.tactileLane.top() + 8);
   if (!plots.contains(event->localPos())) return QWidget::mousePressEvent(event);
+  event->accept();
+  // A press on the chosen trial's onset or a touch mark grabs it; the cursor stays.
+  const Grab g = grabAt(event->localPos());
+  if (g.kind != Internals::GrabKind::None) {
+    d_->grab = g.kind;
+    d_->grabArray = g.array;
+    d_->pressX = d_->grabX = event->localPos().x();
+    d_->grabMoved = false;
+    QWidget::setCursor(Qt::SplitHCursor);
+    return;
+  }
   d_->dragging = true;
   // The pixel's centre: the cursor is then drawn in the clicked column.
   moveCursorToX(event->localPos().x() + 0.5);
-  event->accept();
 }
 
 void TimelineView::mouseMoveEvent(QMouseEvent* event) {
+  if (d_->grab != Internals::GrabKind::None) {
+    d_->grabX = event->localPos().x();
+    if (std::abs(d_->grabX - d_->pressX) >= 2) d_->grabMoved = true;
+    update();
+    event->accept();
+    return;
+  }
   if (!d_->dragging) return QWidget::mouseMoveEvent(event);
   moveCursorToX(event->localPos().x() + 0.5);
   event->accept();
 }
 
 void TimelineView::mouseReleaseEvent(QMouseEvent* event) {
+  if (event->button() == Qt::LeftButton && d_->grab != Internals::GrabKind::None) {
+    const auto kind = d_->grab;
+    const int array = d_->grabArray;
+    const double x = event->localPos().x();
+    const bool moved = d_->grabMoved || std::abs(x - d_->pressX) >= 2;
+    d_->grab = Internals::GrabKind::None;
+    d_->grabMoved = false;
+    QWidget::setCursor(Qt::CrossCursor);
+    update();
+    event->accept();
+    if (!moved) {  // a click on a mark: the cursor goes there, nothing is edited
+      moveCursorToX(x + 0.5);
+      return;
+    }
+    // The pixel's centre, as for the cursor, inside the view.
+    const QRectF r = spectrogramRect();
+    const double seconds = timeAtX(std::clamp(x + 0.5, r.left(), r.right() - 0.5));
+    if (kind == Internals::GrabKind::Actuation)
+      emit actuationDragged(seconds);
+    else
+      emit touchDragged(array, seconds);
+    return;
+  }
   if (event->button() == Qt::LeftButton) d_->dragging = false;
   QWidget::mouseReleaseEvent(event);
 }

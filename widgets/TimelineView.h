@@ -5,6 +5,12 @@
 // wheel pans), a double-click shows the whole span again. Keys: Left/Right move the cursor by a
 // frame (Shift: ten), +/- zoom around the cursor, 0 shows the whole span.
 //
+// Manual values (issue 17) are drawn in manualColor() with an "M" tag, the detector's own mark
+// that one replaced faint and dashed beside it, and an excluded trial hatched and labelled. The
+// chosen trial's actuation onset and touch marks can be dragged: a press within a few pixels of
+// one grabs it, and letting go elsewhere emits actuationDragged/touchDragged; a click on a mark
+// without moving still moves the cursor.
+//
 // The cursor setter is setCursorTime(), not setCursor(): QWidget::setCursor(const QCursor&)
 // exists, and Qt::CursorShape values convert to double, so an overload would silently catch
 // setCursor(Qt::CrossCursor).
@@ -63,6 +69,9 @@ class TimelineView : public QWidget {
 
   static QColor cursorColor();
   static QColor detectionColor();
+  // Marks the researcher set (manual onsets and touches, and a mark being dragged): a colour no
+  // detected mark uses, so that the two can be told apart at a glance (issue 17).
+  static QColor manualColor();
   static QColor stageColor(StageKind kind);
 
   QSize minimumSizeHint() const override;
@@ -94,6 +103,9 @@ class TimelineView : public QWidget {
   Layout layoutFor(const QSize& size) const;
   void paintStatic(QPainter& p, const Layout& l) const;
   void paintCursor(QPainter& p, const Layout& l) const;
+  // The chosen trial's mark under a press at `at` (within a few pixels), if any.
+  struct Grab;
+  Grab grabAt(const QPointF& at) const;
   void moveCursorToX(double x);
   void moveCursorTo(double seconds);  // clamped to the view; emits cursorMoved when it moves
   void zoomAround(double seconds, double factor);

@@ -39,4 +39,11 @@ ChangeModel::ChangeModel(Document* doc, std::shared_ptr<const DocumentModel> bef
 void ChangeModel::undo() { doc_->applyModel(before_); }
 void ChangeModel::redo() { doc_->applyModel(after_); }
 
+ChangeAnnotations::ChangeAnnotations(Document* doc, Annotations before, Annotations after,
+                                     const QString& what)
+    : QUndoCommand(what), doc_(doc), before_(std::move(before)), after_(std::move(after)) {}
+
+void ChangeAnnotations::undo() { doc_->applyAnnotations(before_); }
+void ChangeAnnotations::redo() { doc_->applyAnnotations(after_); }
+
 }  // namespace actuate

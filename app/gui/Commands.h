@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "model/Annotations.h"
 #include "model/Pipeline.h"
 
 namespace actuate {
@@ -71,6 +72,19 @@ class ChangeModel : public QUndoCommand {
  private:
   Document* doc_;
   std::shared_ptr<const DocumentModel> before_, after_;
+};
+
+// The researcher's labels of the whole session, before and after one edit (a trial's annotation
+// set, changed or cleared); the maps are small, so each command holds both.
+class ChangeAnnotations : public QUndoCommand {
+ public:
+  ChangeAnnotations(Document* doc, Annotations before, Annotations after, const QString& what);
+  void undo() override;
+  void redo() override;
+
+ private:
+  Document* doc_;
+  Annotations before_, after_;
 };
 
 }  // namespace actuate

@@ -153,6 +153,8 @@ void Document::setSession(std::shared_ptr<const Session> session, PointCloud mod
   model_ = std::make_shared<const DocumentModel>(DocumentModel{std::move(model), std::move(mesh), modelFile});
   folder_ = folder;
   pairs_.clear();
+  annotations_.clear();
+  detectionAnnotations_.clear();
   transform_ = Eigen::Matrix4d::Identity();
   transformOrigin_ = "none";
   detection_.reset();
@@ -184,6 +186,16 @@ void Document::applyProject(const Project& project, bool unsaved) {
   sampling_ = project.modelSampling;
   applyParams(project.parameters);
   applyPairs(project.seed.pairs);
+  // The project's labels must fit this session (trial ids, array names); ones that do not are
+  // refused with the reason, and the rest of the project still applies.
+  Annotations annotations = project.annotations;
+  try {
+    if (session_) validateAnnotations(*session_, annotations, "project");
+  } catch (const std::exception& e) {
+    annotations.clear();
+    emit failed("project", QString("its annotations were not applied: ") + e.what());
+  }
+  if (annotations != annotations_) applyAnnotations(annotations);
   registerAfterDetect_ = false;
   if (project.transform) {
     // The result as it was saved: no registration replaces it.
@@ -203,15 +215,21 @@ void Document::applyProject(const Project& project, bool unsaved) {
     registerAfterDetect_ = false;
     registerPending_ = automaticRegistration_ = true;
   }
-  if (unsaved)
-    setParams(params_, "Recovered unsaved changes");  // one undoable step holds what was kept
-  else
+  if (unsaved) {
+    // One undoable step holds what was kept, the recovered labels with it.
+    undo_.beginMacro("Recovered unsaved changes");
+    setParams(params_, "Recovered unsaved changes");
+    if (!annotations_.empty())
+      undo_.push(new ChangeAnnotations(this, {}, annotations_, "Recovered annotations"));
+    undo_.endMacro();
+  } else
     markSaved();
   schedule();
 }
 
 bool Document::detectionStale() const {
-  return detection_ && detectionParams_ && !sameDetection(*detectionParams_, params_.detection);
+  return detection_ && ((detectionParams_ && !sameDetection(*detectionParams_, params_.detection)) ||
+                        detectionAnnotations_ != annotations_);
 }
 
 bool Document::registrationStale() const {
@@ -226,6 +244,14 @@ void Document::setParams(const PipelineParams& params, const QString& what, int 
 void Document::setTransform(const Eigen::Matrix4d& transform, const QString& what,
                             const std::string& origin) {
   undo_.push(new SetTransform(this, {transform_, transformOrigin_}, {transform, origin}, what));
+}
+
+void Document::setAnnotation(const TrialAnnotation& annotation, const QString& what) {
+  Annotations after = annotations_;
+  actuate::setAnnotation(after, annotation);
+  if (after == annotations_) return;
+  undo_.push(new ChangeAnnotations(this, annotations_, std::move(after),
+                                   QString("Annotate trial %1: %2").arg(annotation.trial).arg(what)));
 }
 
 void Document::setModel(PointCloud cloud, std::optional<Mesh> mesh, const QString& file) {
@@ -305,6 +331,20 @@ void Document::applyTransform(const Eigen::Matrix4d& transform, const std::strin
 void Document::applyPairs(std::vector<PointPair> pairs) {
   pairs_ = std::move(pairs);
   emit pairsChanged();
+}
+
+void Document::applyAnnotations(Annotations annotations) {
+  annotations_ = std::move(annotations);
+  // Re-detection with the labels: thresholds only (the detector's tables stay), then the
+  // registration's report goes out of date and the score and density follow, as after a
+  // threshold change; the transform stays.
+  if (hasSession()) {
+    detectPending_ = true;
+    detectionProblem_.clear();
+  }
+  emit annotationsChanged();
+  emit staleChanged();
+  schedule();
 }
 
 void Document::applyModel(std::shared_ptr<const DocumentModel> model) {
@@ -391,14 +431,16 @@ void Document::startDetect() {
   detectCancel_ = std::make_shared<std::atomic<bool>>(false);
   auto engine = detector_;
   const DetectionParams params = params_.detection;
+  const Annotations annotations = annotations_;
   auto progress = progressReporter(this, "detect", detectCancel_);
   runJob<DetectionResult>(
-      Job::Detect, [=] { return engine->detector.detect(params, progress); },
-      [this, params](DetectionResult result) {
+      Job::Detect, [=] { return engine->detector.detect(params, annotations, progress); },
+      [this, params, annotations](DetectionResult result) {
         ++counters_.detections;
         ++detectionSerial_;
         detection_ = std::move(result);
         detectionParams_ = params;
+        detectionAnnotations_ = annotations;
         detectionProblem_.clear();
         // New clouds: the registration's report describes the old ones (it is now shown as out
         // of date; the transform stays: a manual correction survives a threshold change).
@@ -626,6 +668,7 @@ Project Document::toProject(const QString& output) const {
   p.modelSampling = sampling_;
   p.parameters = params_;
   p.seed.pairs = pairs_;
+  p.annotations = annotations_;
   if (transformOrigin_ != "none") p.transform = StoredTransform{transform_, transformOrigin_};
   p.output = output.toStdString();
   return p;

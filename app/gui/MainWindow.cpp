@@ -30,6 +30,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "app/gui/AnnotationPanel.h"
 #include "app/gui/Application.h"
 #include "app/gui/Document.h"
 #include "app/gui/ExportActions.h"
@@ -167,6 +168,11 @@ MainWindow::MainWindow(QWidget* parent)
   QDockWidget* tactileDock = dock("Tactile arrays", "TactileDock", scrolled(inspector_->tactilePanel()), Qt::BottomDockWidgetArea);
   splitDockWidget(timelineDock, tactileDock, Qt::Horizontal);
   resizeDocks({timelineDock, tactileDock}, {3, 2}, Qt::Horizontal);
+  // The trial's annotation editor, beside the timeline whose marks it edits.
+  QDockWidget* annotationDock =
+      dock("Annotation", "AnnotationDock", scrolled(inspector_->annotationPanel()), Qt::BottomDockWidgetArea);
+  splitDockWidget(timelineDock, annotationDock, Qt::Horizontal);
+  resizeDocks({timelineDock, annotationDock, tactileDock}, {5, 2, 3}, Qt::Horizontal);
   // The trial's views scroll rather than vanish in a small window, but keep a readable height.
   for (QDockWidget* d : {timelineDock, tactileDock}) d->widget()->setMinimumHeight(190);
   resizeDocks({timelineDock}, {330}, Qt::Vertical);

@@ -7,6 +7,7 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "app/gui/AnnotationPanel.h"
 #include "app/gui/Document.h"
 #include "app/gui/Feedback.h"
 #include "model/Error.h"
@@ -28,7 +29,9 @@ TrialInspector::TrialInspector(Document* doc, const Feedback* feedback, QWidget*
     wholeSession_ = on;
     if (trial_ && doc_->session()) show(doc_->session()->trials[*trial_].index);
   });
-  auto* hint = new QLabel("click or drag to move the cursor; wheel zooms, double-click resets", timelinePanel_);
+  auto* hint = new QLabel("click or drag to move the cursor; drag the onset or a touch mark to set it "
+                          "by hand; wheel zooms, double-click resets",
+                          timelinePanel_);
   hint->setStyleSheet("color: gray");
   hint->setWordWrap(true);
   hint->setMinimumWidth(60);
@@ -55,11 +58,45 @@ TrialInspector::TrialInspector(Document* doc, const Feedback* feedback, QWidget*
     heatmap_->setMode(i == 1 ? TactileHeatmapView::Mode::ZScore : TactileHeatmapView::Mode::Raw);
   });
 
+  annotation_ = new AnnotationPanel(doc_, parent);
+  // The timeline's marks and the heatmap's cells edit the trial shown (one undo step each).
+  connect(timeline_, &TimelineView::actuationDragged, this, [this](double seconds) {
+    annotate(QString("onset at %1 s").arg(seconds, 0, 'f', 3), [seconds](TrialAnnotation& a) {
+      a.actuated = true;
+      a.actuationTime = seconds;
+    });
+  });
+  auto touchAt = [this](int array, double seconds) {
+    const Session* session = doc_->session();
+    if (!session || array < 0 || array >= static_cast<int>(session->arrays.size())) return;
+    const std::string name = session->arrays[static_cast<std::size_t>(array)].name;
+    annotate(QString("%1: touch at %2 s").arg(QString::fromStdString(name)).arg(seconds, 0, 'f', 3),
+             [name, seconds](TrialAnnotation& a) { a.touches[name] = seconds; });
+  };
+  connect(timeline_, &TimelineView::touchDragged, this, touchAt);
+  // A cell of array A clicked: A was touched at the frame shown (its time is the cursor's).
+  connect(heatmap_, &TactileHeatmapView::cellClicked, this, [this, touchAt](int array, int) {
+    if (!heatmap_->hasFrame() || !trial_ || heatmap_->frame().trial != *trial_) return;
+    touchAt(array, heatmap_->frame().time);
+  });
+
   connect(doc_, &Document::timelineReady, this, &TrialInspector::take);
+}
+
+template <typename Edit>
+void TrialInspector::annotate(const QString& what, Edit edit) {
+  const Session* session = doc_->session();
+  if (!session || !trial_ || *trial_ >= session->trials.size()) return;
+  const int id = session->trials[*trial_].index;
+  TrialAnnotation a = annotationFor(doc_->annotations(), id);
+  edit(a);
+  a.trial = id;
+  doc_->setAnnotation(a, what);
 }
 
 void TrialInspector::clear() {
   trial_.reset();
+  annotation_->setTrial(std::nullopt);
   timeline_->clear();
   heatmap_->clear();
 }
@@ -72,6 +109,7 @@ void TrialInspector::show(std::optional<int> trialId) {
     for (std::size_t i = 0; i < session->trials.size(); ++i)
       if (session->trials[i].index == *trialId) position = i;
   trial_ = position;
+  annotation_->setTrial(position);
   doc_->requestTimeline(position, wholeSession_);
 }
 

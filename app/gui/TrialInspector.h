@@ -1,7 +1,8 @@
 #pragma once
-// The two docks that look into one trial: the timeline (spectrogram, stages, deviating counts,
-// detected events, cursor) and the tactile heatmaps at the cursor. It asks the document for a
-// trial's timeline and shows what comes back.
+// The docks that look into one trial: the timeline (spectrogram, stages, deviating counts,
+// detected events, cursor), the tactile heatmaps at the cursor and the trial's annotation
+// editor. It asks the document for a trial's timeline and shows what comes back, and turns a
+// drag of a timeline mark or a click on a heatmap cell into an annotation of the trial shown.
 #include <QObject>
 #include <cstddef>
 #include <optional>
@@ -10,6 +11,7 @@ class QWidget;
 
 namespace actuate {
 
+class AnnotationPanel;
 class Document;
 class Feedback;
 class TimelineView;
@@ -23,6 +25,7 @@ class TrialInspector : public QObject {
 
   QWidget* timelinePanel() const { return timelinePanel_; }
   QWidget* tactilePanel() const { return tactilePanel_; }
+  AnnotationPanel* annotationPanel() const { return annotation_; }
   TimelineView* timeline() const { return timeline_; }
   TactileHeatmapView* heatmap() const { return heatmap_; }
 
@@ -34,6 +37,9 @@ class TrialInspector : public QObject {
 
  private:
   void take(const TrialTimeline& timeline);
+  // The trial shown's annotation with `edit` applied, as one undo step (Document::setAnnotation).
+  template <typename Edit>
+  void annotate(const QString& what, Edit edit);
 
   Document* doc_;
   const Feedback* feedback_;
@@ -41,6 +47,7 @@ class TrialInspector : public QObject {
   QWidget* tactilePanel_;
   TimelineView* timeline_;
   TactileHeatmapView* heatmap_;
+  AnnotationPanel* annotation_;
   bool wholeSession_ = false;
   std::optional<std::size_t> trial_;  // position in Session::trials
 };

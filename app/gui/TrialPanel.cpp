@@ -1,5 +1,8 @@
 #include "app/gui/TrialPanel.h"
 
+#include <QBrush>
+#include <QComboBox>
+#include <QHBoxLayout>
 #include <QHeaderView>
 #include <QItemSelectionModel>
 #include <QLabel>
@@ -9,6 +12,7 @@
 #include <QScrollBar>
 #include <QTableView>
 #include <QVBoxLayout>
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -19,11 +23,19 @@ namespace actuate {
 
 namespace {
 
-enum TrialColumn { kTrial, kTouched, kActuated, kEventTime, kAPoint, kTouchTimes, kTruthActuated, kTruthTouched, kColumns };
+enum TrialColumn {
+  kTrial, kTouched, kActuated, kEventTime, kAPoint, kTouchTimes, kTruthActuated, kTruthTouched,
+  kManual, kNote, kColumns
+};
+
+// What a row is, for the category filter (a bit set in column 0's kCategoryRole).
+enum Category { kIsManual = 1, kIsDisagreeing = 2, kIsExcluded = 4 };
+constexpr int kCategoryRole = Qt::UserRole + 1;
 
 const QStringList& headers() {
   // Short, so that the table fits its dock; the tooltips say them in full.
-  static const QStringList h = {"trial", "touched", "act.", "event s", "A", "touch s", "GT act.", "GT touched"};
+  static const QStringList h = {"trial", "touched", "act.", "event s", "A", "touch s", "GT act.", "GT touched",
+                                "manual", "note"};
   return h;
 }
 
@@ -32,7 +44,10 @@ const QStringList& headerTips() {
       "The trial's id (trials.csv)", "The arrays with a touch event", "Actuated: the audio detector's verdict",
       "Onset of the auditory event, seconds", "Which cloud the actuation array's point went to (A+ or A-)",
       "Times of the touch events, seconds (arrays touching together share one)",
-      "Ground truth: actuated (simulated sessions)", "Ground truth: the arrays that touched"};
+      "Ground truth: actuated (simulated sessions)", "Ground truth: the arrays that touched",
+      "The values set by hand (the Annotation dock; dragging on the timeline); \u2260 detector: the "
+      "detector now finds otherwise",
+      "The annotation's note"};
   return h;
 }
 
@@ -57,6 +72,28 @@ QStandardItem* textItem(const QString& s) {
 
 }  // namespace
 
+// The text filter (any column) and the category filter together.
+class TrialPanel::Filter : public QSortFilterProxyModel {
+ public:
+  using QSortFilterProxyModel::QSortFilterProxyModel;
+  void setCategory(int mask) {
+    category_ = mask;
+    invalidateFilter();
+  }
+
+ protected:
+  bool filterAcceptsRow(int row, const QModelIndex& parent) const override {
+    if (category_ != 0) {
+      const int is = sourceModel()->index(row, kTrial, parent).data(kCategoryRole).toInt();
+      if ((is & category_) == 0) return false;
+    }
+    return QSortFilterProxyModel::filterAcceptsRow(row, parent);
+  }
+
+ private:
+  int category_ = 0;
+};
+
 TrialPanel::TrialPanel(Document* doc, QWidget* parent) : QWidget(parent), doc_(doc) {
   auto* layout = new QVBoxLayout(this);
   summary_ = new QLabel("No session open.", this);
@@ -72,9 +109,14 @@ TrialPanel::TrialPanel(Document* doc, QWidget* parent) : QWidget(parent), doc_(d
   filter_ = new QLineEdit(this);
   filter_->setPlaceholderText("Filter trials (e.g. A+, f3, yes)");
   filter_->setClearButtonEnabled(true);
+  category_ = new QComboBox(this);
+  category_->setObjectName("TrialCategoryFilter");
+  category_->addItems({"All", "Manual", "Disagreeing", "Excluded"});
+  category_->setToolTip("Show all trials, those with values set by hand, those whose manual label "
+                        "the detector now contradicts, or the excluded ones");
   model_ = new QStandardItemModel(0, kColumns, this);
   labelColumns(model_);
-  proxy_ = new QSortFilterProxyModel(this);
+  proxy_ = new Filter(this);
   proxy_->setSourceModel(model_);
   proxy_->setFilterKeyColumn(-1);
   proxy_->setFilterCaseSensitivity(Qt::CaseInsensitive);
@@ -88,12 +130,19 @@ TrialPanel::TrialPanel(Document* doc, QWidget* parent) : QWidget(parent), doc_(d
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Interactive);
   table_->horizontalHeader()->setStretchLastSection(true);
   connect(filter_, &QLineEdit::textChanged, proxy_, &QSortFilterProxyModel::setFilterFixedString);
+  connect(category_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
+    static const int masks[] = {0, kIsManual, kIsDisagreeing, kIsExcluded};
+    proxy_->setCategory(masks[std::clamp(i, 0, 3)]);
+  });
   connect(table_->selectionModel(), &QItemSelectionModel::selectionChanged, this, [this] {
     if (!refilling_) emit selectionChanged();  // a refill restores the selection itself
   });
   layout->addWidget(summary_);
   layout->addWidget(stale_);
-  layout->addWidget(filter_);
+  auto* filters = new QHBoxLayout;
+  filters->addWidget(filter_, 1);
+  filters->addWidget(category_);
+  layout->addLayout(filters);
   layout->addWidget(table_, 1);
 }
 
@@ -106,10 +155,11 @@ void TrialPanel::refreshStale() {
   }
   const QString problem = doc_->detectionProblem();
   stale_->setText(problem.isEmpty()
-                      ? QString("Detecting events for the new parameters ...; the table shows the "
-                                "previous detection.")
-                      : QString("<b>Out of date:</b> detection with the current parameters %1. The "
-                                "table and the clouds are the previous parameters' detection.")
+                      ? QString("Detecting events for the new parameters or annotations ...; the "
+                                "table shows the previous detection.")
+                      : QString("<b>Out of date:</b> detection with the current parameters and "
+                                "annotations %1. The table and the clouds are the previous "
+                                "detection.")
                             .arg(problem == "stopped" ? QString("was stopped")
                                                       : "failed (" + problem.toHtmlEscaped() + ")"));
   stale_->setVisible(true);
@@ -198,6 +248,50 @@ void TrialPanel::refill() {
       for (const auto& n : g.touched) truthTouched += (truthTouched.isEmpty() ? "" : ",") + QString::fromStdString(n);
     }
     row << textItem(truthActuated) << textItem(truthTouched);
+    // Which values are the researcher's, and whether the detector now disagrees with them.
+    QStringList manual;
+    QString note, disagreement;
+    int category = 0;
+    if (d && i < d->trials.size()) {
+      const TrialDetection& t = d->trials[i];
+      if (t.actuatedManual) manual << "actuated";
+      QStringList against;
+      if (t.actuationDisagrees()) against << QString("the detector says %1").arg(t.detected.actuated ? "actuated" : "not actuated");
+      for (std::size_t a = 0; a < session->arrays.size(); ++a) {
+        const QString name = QString::fromStdString(session->arrays[a].name);
+        if (a < t.touchManual.size() && t.touchManual[a]) manual << name;
+        if (t.touchDisagrees(a))
+          against << QString("%1: the detector finds %2")
+                         .arg(name)
+                         .arg(a < t.detected.touched.size() && t.detected.touched[a] ? "a touch" : "no touch");
+      }
+      if (t.excluded) manual << "excluded";
+      note = QString::fromStdString(t.note);
+      if (!manual.isEmpty() || !note.isEmpty()) category |= kIsManual;
+      if (!against.isEmpty()) {
+        category |= kIsDisagreeing;
+        disagreement = "\u2260 detector: " + against.join("; ");
+      }
+      if (t.excluded) category |= kIsExcluded;
+    }
+    QString manualText = manual.join(", ");
+    if (!disagreement.isEmpty()) manualText += (manualText.isEmpty() ? "" : " ") + QString("\u2260 detector");
+    auto* manualItem = textItem(manualText);
+    if (!disagreement.isEmpty()) {
+      manualItem->setToolTip(disagreement);
+      manualItem->setBackground(QColor(255, 217, 138));  // the amber of the workbench's warnings
+      manualItem->setForeground(QColor(74, 48, 0));
+    }
+    auto* noteItem = textItem(note);
+    noteItem->setToolTip(note);
+    row << manualItem << noteItem;
+    row.front()->setData(category, kCategoryRole);
+    if (category & kIsExcluded) {
+      // Greyed: the trial contributes nothing to the clouds.
+      for (QStandardItem* item : row)
+        if (item != manualItem) item->setForeground(QColor(150, 150, 150));
+      row.front()->setToolTip("Excluded: this trial contributes nothing to the clouds");
+    }
     fresh->appendRow(row);
   }
   QStandardItemModel* old = model_;

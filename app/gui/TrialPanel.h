@@ -1,11 +1,15 @@
 #pragma once
 // The session dock: what the session is (a summary), whether its detection is current, and the
-// trial table (filter, sort, selection). It reads the document and changes nothing in it; the
+// trial table (filter, sort, selection). The table's last columns say which values of a trial
+// are the researcher's (issue 17), marked amber where the detector now disagrees, with excluded
+// trials greyed; a combo beside the text filter shows all trials, or only the manual,
+// disagreeing or excluded ones. It reads the document and changes nothing in it; the
 // window connects its selection to the 3D view and the timeline.
 #include <QWidget>
 #include <cstddef>
 #include <vector>
 
+class QComboBox;
 class QLabel;
 class QLineEdit;
 class QSortFilterProxyModel;
@@ -22,6 +26,8 @@ class TrialPanel : public QWidget {
   TrialPanel(Document* doc, QWidget* parent = nullptr);
 
   QTableView* table() const { return table_; }
+  // All / Manual / Disagreeing / Excluded, in that order.
+  QComboBox* categoryFilter() const { return category_; }
   // Trial ids (trials.csv's `trial`) of the selected rows.
   std::vector<int> selectedTrials() const;
   void selectTrial(int trial);
@@ -39,12 +45,14 @@ class TrialPanel : public QWidget {
   void preferredWidth(int pixels);
 
  private:
+  class Filter;
   Document* doc_;
   QLabel* summary_;
   QLabel* stale_;
   QLineEdit* filter_;
   QStandardItemModel* model_;
-  QSortFilterProxyModel* proxy_;
+  QComboBox* category_;
+  Filter* proxy_;
   QTableView* table_;
   bool columnsSized_ = false;
   bool refilling_ = false;

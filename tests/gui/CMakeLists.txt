@@ -3,7 +3,7 @@
 if(ACTUATE_BUILD_GUI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
   add_executable(test_gui test_main_window.cpp test_workbench_sessions.cpp test_uncertainty.cpp
-    test_model_view_builds.cpp)
+    test_model_view_builds.cpp test_annotations.cpp)
   target_link_libraries(test_gui PRIVATE actuate_gui GTest::gtest Qt5::Test actuate_warnings)
   # Sessions written by another program come from tests/data/write_session.py, run by Debian's
   # python3 (standard library only); projects are checked against actuate-cli, and the command

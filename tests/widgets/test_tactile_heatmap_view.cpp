@@ -2,6 +2,7 @@
 // the touched arrays' frames, the arrangement; and the screenshots of both views.
 #include <gtest/gtest.h>
 
+#include <QSignalSpy>
 #include <QTest>
 #include <algorithm>
 #include <cmath>
@@ -73,6 +74,35 @@ TEST_F(HeatmapTest, DeviatingCellsAreOutlined) {
     EXPECT_GE(outlined, 3 * 8);  // the three pressed fingers, at least k cells each
     EXPECT_GT(plain, 0);
   }
+}
+
+TEST_F(HeatmapTest, AClickInACellEmitsItsArrayAndCell) {
+  const TactileFrame f = frameAt(touchedTime());
+  view->setFrame(f);
+  QSignalSpy clicked(view.get(), &TactileHeatmapView::cellClicked);
+  for (std::size_t a = 0; a < f.arrays.size(); ++a) {
+    const int last = f.arrays[a].cellCount() - 1;
+    for (int c : {0, 7 % (last + 1), last}) {
+      const QRectF r = view->cellRect(int(a), c);
+      ASSERT_FALSE(r.isEmpty());
+      // Near the cell's far corner, so that a wrong row or column shows.
+      QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier,
+                        QPoint(int(r.right()) - 2, int(r.bottom()) - 2));
+      ASSERT_EQ(clicked.size(), 1) << "array " << a << " cell " << c;
+      EXPECT_EQ(clicked.at(0).at(0).toInt(), int(a));
+      EXPECT_EQ(clicked.at(0).at(1).toInt(), c);
+      clicked.clear();
+    }
+  }
+  // Off the grids (the header, the gap below an array): nothing.
+  QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier, QPoint(3, 3));
+  const QRectF g = view->arrayRect(0);
+  QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier, QPoint(int(g.center().x()), int(g.bottom()) + 2));
+  EXPECT_TRUE(clicked.isEmpty());
+  // Without a frame: nothing either.
+  view->clear();
+  QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier, g.center().toPoint());
+  EXPECT_TRUE(clicked.isEmpty());
 }
 
 TEST_F(HeatmapTest, RawAndZScoreColourDifferently) {

@@ -301,6 +301,157 @@ TEST_F(TimelineViewTest, WholeSessionCursorMovesRedrawOnlyTheCursor) {
   }
 }
 
+// Sends a drag from x0 to x1 at height y: press, moves every 10 pixels, release.
+void dragAlong(QWidget* w, int x0, int x1, int y) {
+  QTest::mousePress(w, Qt::LeftButton, Qt::NoModifier, QPoint(x0, y));
+  const int step = x1 > x0 ? 10 : -10;
+  for (int x = x0 + step; step > 0 ? x < x1 : x > x1; x += step) {
+    QMouseEvent move(QEvent::MouseMove, QPointF(x, y), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(w, &move);
+  }
+  QMouseEvent last(QEvent::MouseMove, QPointF(x1, y), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(w, &last);
+  QTest::mouseRelease(w, Qt::LeftButton, Qt::NoModifier, QPoint(x1, y));
+}
+
+TEST_F(TimelineViewTest, DraggingTheOnsetMarkEmitsTheTimeWhereItIsLetGo) {
+  const TimelineTrial& m = trial();
+  ASSERT_TRUE(m.actuated);
+  view->setCursorTime(view->timeline().t0);  // out of the way
+  QSignalSpy moved(view.get(), &TimelineView::cursorMoved);
+  QSignalSpy onset(view.get(), &TimelineView::actuationDragged);
+  QSignalSpy touch(view.get(), &TimelineView::touchDragged);
+  const QRectF spec = view->spectrogramRect();
+  const double perPixel = (view->viewRange().second - view->viewRange().first) / spec.width();
+  const int x = static_cast<int>(std::floor(view->xAtTime(m.actuationTime)));
+  // Grabbed two pixels off the mark (within reach), let go 60 pixels right of it.
+  dragAlong(view.get(), x + 2, x + 60, int(spec.center().y()));
+  ASSERT_EQ(onset.size(), 1);
+  EXPECT_NEAR(onset.at(0).at(0).toDouble(), view->timeAtX(x + 60), perPixel);
+  EXPECT_TRUE(touch.isEmpty());
+  EXPECT_TRUE(moved.isEmpty()) << "dragging a mark leaves the cursor where it was";
+  EXPECT_EQ(view->cursorTime(), view->timeline().t0);
+  // Also from the count strip, leftwards.
+  dragAlong(view.get(), x, x - 45, int(view->countRect().center().y()));
+  ASSERT_EQ(onset.size(), 2);
+  EXPECT_NEAR(onset.at(1).at(0).toDouble(), view->timeAtX(x - 45), perPixel);
+  // A click on the mark (no movement) edits nothing: it moves the cursor there.
+  QTest::mouseClick(view.get(), Qt::LeftButton, Qt::NoModifier, QPoint(x, int(spec.center().y())));
+  EXPECT_EQ(onset.size(), 2);
+  ASSERT_EQ(moved.size(), 1);
+  EXPECT_NEAR(moved.at(0).at(0).toDouble(), view->timeAtX(x), perPixel);
+  // A press away from every mark drags the cursor as before.
+  moved.clear();
+  const int away = x + 200 < spec.right() ? x + 200 : x - 200;
+  dragAlong(view.get(), away, away + 30, int(spec.center().y()));
+  EXPECT_EQ(onset.size(), 2);
+  ASSERT_FALSE(moved.isEmpty());
+  EXPECT_NEAR(moved.last().at(0).toDouble(), view->timeAtX(away + 30), perPixel);
+}
+
+TEST_F(TimelineViewTest, DraggingATouchMarkEmitsItsArrayAndTheTime) {
+  const TimelineTrial& m = trial();
+  const TimelineTouch* first = nullptr;
+  for (const auto& t : m.touches)
+    if (t.touched && (!first || t.time < first->time)) first = &t;
+  ASSERT_NE(first, nullptr);
+  view->setCursorTime(view->timeline().t1);
+  QSignalSpy touch(view.get(), &TimelineView::touchDragged);
+  QSignalSpy onset(view.get(), &TimelineView::actuationDragged);
+  const QRectF spec = view->spectrogramRect();
+  const double perPixel = (view->viewRange().second - view->viewRange().first) / spec.width();
+  const int x = static_cast<int>(std::floor(view->xAtTime(first->time)));
+  const int y = int(view->stageRect().top()) + 3;  // the tactile lane
+  dragAlong(view.get(), x + 1, x - 40, y);
+  ASSERT_EQ(touch.size(), 1);
+  EXPECT_TRUE(onset.isEmpty());
+  const int array = touch.at(0).at(0).toInt();
+  ASSERT_GE(array, 0);
+  ASSERT_LT(array, static_cast<int>(m.touches.size()));
+  // The array grabbed has the mark nearest the press (x + 1; the earliest touch's mark is one
+  // pixel off it, so the grabbed one is at most that far; arrays touching together share it).
+  EXPECT_TRUE(m.touches[static_cast<std::size_t>(array)].touched);
+  EXPECT_LE(std::abs(std::floor(view->xAtTime(m.touches[static_cast<std::size_t>(array)].time)) - (x + 1)), 1.0);
+  EXPECT_NEAR(touch.at(0).at(1).toDouble(), view->timeAtX(x - 40), perPixel);
+}
+
+// A hand-built timeline with manual values: the chosen trial's onset moved by hand 0.25 s later
+// (the detector's onset kept as `detected`), its first touched array set by hand 0.2 s earlier.
+TEST_F(TimelineViewTest, ManualMarksArePaintedInTheManualColourAndTheReplacedOnesDashed) {
+  TrialTimeline tl = view->timeline();
+  TimelineTrial* t = nullptr;
+  for (auto& c : tl.trials)
+    if (c.trial == tl.trial) t = &c;
+  ASSERT_NE(t, nullptr);
+  ASSERT_TRUE(t->actuated);
+  const double detected = t->actuationTime;
+  t->actuationManual = true;
+  t->detectedActuated = true;
+  t->detectedActuationTime = detected;
+  t->actuationTime = detected + 0.25;
+  TimelineTouch* touch = nullptr;
+  for (auto& c : t->touches)
+    if (c.touched && !touch) touch = &c;
+  ASSERT_NE(touch, nullptr);
+  touch->manual = true;
+  touch->detectedTouched = true;
+  touch->detectedTime = touch->time;
+  touch->time -= 0.2;
+  const double touchTime = touch->time;
+  view->setTimeline(tl);
+  view->setCursorTime(tl.t0);
+  const QImage img = view->renderToImage(view->size()).convertToFormat(QImage::Format_RGB32);
+  const QRectF spec = view->spectrogramRect();
+  const int xm = static_cast<int>(std::floor(view->xAtTime(detected + 0.25)));
+  const int xd = static_cast<int>(std::floor(view->xAtTime(detected)));
+  ASSERT_GT(xm - xd, 8);
+  for (double y : {spec.top() + 40, spec.center().y(), spec.bottom() - 4})
+    EXPECT_EQ(pixelAt(img, xm, y), TimelineView::manualColor()) << "y " << y << ": " << describe(pixelAt(img, xm, y));
+  EXPECT_NE(pixelAt(img, xm + 6, spec.center().y()), TimelineView::manualColor());
+  // The detector's own onset: no longer a solid red line (dashed and faint), but still drawn.
+  int red = 0, marked = 0;
+  for (int y = int(spec.top()) + 30; y < int(spec.bottom()) - 6; ++y) {
+    const QColor c = pixelAt(img, xd, y);
+    red += c == TimelineView::detectionColor() ? 1 : 0;
+    marked += c.red() > c.green() + 60 && c.red() > c.blue() + 60 ? 1 : 0;
+  }
+  EXPECT_EQ(red, 0);
+  EXPECT_GT(marked, 5) << "the replaced onset is drawn (dashed)";
+  // The manual touch in the tactile lane.
+  const int xt = static_cast<int>(std::floor(view->xAtTime(touchTime)));
+  const double laneY = view->stageRect().top() + 3;
+  EXPECT_EQ(pixelAt(img, xt, laneY), TimelineView::manualColor()) << describe(pixelAt(img, xt, laneY));
+  // Nothing in the manual colour without manual values (the view as the detector left it).
+  view->setTimeline(timelineOf(testing::kShownTrial));
+  view->setCursorTime(tl.t0);
+  const QImage plain = view->renderToImage(view->size()).convertToFormat(QImage::Format_RGB32);
+  EXPECT_NE(pixelAt(plain, xm, spec.center().y()), TimelineView::manualColor());
+  EXPECT_NE(pixelAt(plain, xt, laneY), TimelineView::manualColor());
+  EXPECT_EQ(pixelAt(plain, xd, spec.center().y()), TimelineView::detectionColor());
+}
+
+TEST_F(TimelineViewTest, AnExcludedTrialIsHatched) {
+  view->setCursorTime(view->timeline().t0);
+  const QImage before = view->renderToImage(view->size()).convertToFormat(QImage::Format_RGB32);
+  TrialTimeline tl = view->timeline();
+  for (auto& c : tl.trials)
+    if (c.trial == tl.trial) c.excluded = true;
+  view->setTimeline(tl);
+  view->setCursorTime(tl.t0);
+  const QImage after = view->renderToImage(view->size()).convertToFormat(QImage::Format_RGB32);
+  // The hatch lines cover a good part of the spectrogram and counts (BDiagPattern: one pixel in
+  // eight per row), in grey.
+  const QRectF spec = view->spectrogramRect();
+  int changed = 0, total = 0;
+  for (int y = int(spec.top()) + 20; y < int(spec.bottom()) - 20; y += 2)
+    for (int x = int(spec.left()) + 1; x < int(spec.right()) - 1; x += 1) {
+      ++total;
+      changed += before.pixel(x, y) != after.pixel(x, y) ? 1 : 0;
+    }
+  EXPECT_GT(changed, total / 16) << changed << " of " << total;
+  EXPECT_LT(changed, total / 2) << changed << " of " << total;
+}
+
 TEST(TimelineViewEmpty, PaintsWithoutATimeline) {
   testing::ensureApplication();
   TimelineView view;
