@@ -11,3 +11,5 @@ actuate_add_gtest(test_audio_rule SOURCES test_audio_rule.cpp LIBS actuate_sim a
 actuate_add_gtest(test_contact_geometry SOURCES test_contact_geometry.cpp LIBS actuate_sim)
 # A+/A- only where the actuation array touched, the old point as an option (issue 15).
 actuate_add_gtest(test_actuation_point SOURCES test_actuation_point.cpp LIBS actuate_sim actuate_io)
+# Manual annotations (issue 17): overrides against the unannotated detection and built ground truth.
+actuate_add_gtest(test_annotations SOURCES test_annotations.cpp LIBS actuate_sim)
