@@ -679,10 +679,10 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
           (!t.actuated || t.detectedActuationTime != t.actuationTime)) {
         const double x = std::floor(X(t.detectedActuationTime)) + 0.5;
         if (x >= spec.left() - 1 && x <= spec.right() && !(dense && &t != current)) {
-          p.setPen(QPen(withAlpha(detectionColor(), 150), 1, Qt::DashLine));
+          p.setPen(QPen(withAlpha(detectionColor(), 170), 1, Qt::DashLine));
           p.drawLine(QPointF(x, spec.top()), QPointF(x, spec.bottom()));
           p.drawLine(QPointF(x, cr.top()), QPointF(x, cr.bottom()));
-          if (!t.actuated) overruled.push_back(&t);
+          overruled.push_back(&t);
         }
       }
       if (!t.actuated) continue;
@@ -725,13 +725,26 @@ void TimelineView::paintStatic(QPainter& p, const Layout& l) const {
                                  Qt::white);
       lastLabelRight = box.right();
     }
-    // A detected actuation the researcher overruled ("not actuated"): its dashed line says so.
+    // The detector's onset a manual value replaced: its dashed line is labelled, at the top
+    // when the researcher said "not actuated" (no manual line there), else at the foot.
+    double lastFootRight = -1e9;
     for (const TimelineTrial* t : overruled) {
       const double x = std::floor(X(t->detectedActuationTime));
-      const QString label = tr("M not actuated (detector: %1 s)").arg(t->detectedActuationTime, 0, 'f', 3);
+      const QString label = t->actuated
+                                ? tr("detector %1 s").arg(t->detectedActuationTime, 0, 'f', 3)
+                                : tr("M not actuated (detector: %1 s)").arg(t->detectedActuationTime, 0, 'f', 3);
       const double w = sfm.horizontalAdvance(label) + 8;
-      double lx = x + 4;
-      if (lx + w > spec.right()) lx = x - 4 - w;
+      // Away from the manual line: on the side the manual onset is not.
+      const bool left = t->actuated ? t->actuationTime > t->detectedActuationTime : x + 4 + w > spec.right();
+      double lx = left ? x - 4 - w : x + 4;
+      if (lx < spec.left()) lx = x + 4;
+      if (t->actuated) {
+        if (lx <= lastFootRight + 4) continue;
+        lastFootRight = drawTag(p, QPointF(lx, spec.bottom() - sfm.height() - 10), label,
+                                QColor(120, 20, 20, 200), Qt::white)
+                            .right();
+        continue;
+      }
       if (lx <= lastLabelRight + 4) continue;
       const QRectF box = drawTag(p, QPointF(lx, spec.top() + 3), label, QColor(0, 90, 130, 220), Qt::white);
       lastLabelRight = box.right();

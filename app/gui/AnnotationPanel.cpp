@@ -264,7 +264,9 @@ void AnnotationPanel::refresh() {
     else if (detected)
       time = t->detected.touchTimes[i];
     row.time->setValue(time);
-    row.time->setEnabled(true);
+    // Typed into only for "At time" (Return or leaving it commits); otherwise it shows the
+    // detector's time.
+    row.time->setEnabled(choice == kTouchAt);
   }
   if (!note_->hasFocus() || note_->text().trimmed().toStdString() == a.note)
     note_->setText(QString::fromStdString(a.note));

@@ -477,8 +477,14 @@ TEST(Annotations, TheSavedProjectReadsBackAndActuateCliGivesTheSameResults) {
   for (std::size_t i = 0; i < session.trials.size(); ++i)
     if (session.trials[i].index == touched) position = i;
   const double typed = std::round((session.trials[position].localizeStart + 0.5) * 1000) / 1000;
-  win.panel()->touchTime(last)->setValue(typed);
+  // "At time" (one step, at the time shown), then the time typed in and Return (another).
   win.panel()->touchCombo(last)->setCurrentIndex(AnnotationPanel::kTouchAt);
+  win.settle();
+  QDoubleSpinBox* spin = win.panel()->touchTime(last);
+  ASSERT_TRUE(spin->isEnabled());
+  spin->setFocus();
+  spin->setValue(typed);
+  QTest::keyClick(spin, Qt::Key_Return);
   win.settle();
   ASSERT_EQ(doc->annotations().size(), 3u);
   const TrialAnnotation& ta = doc->annotations().at(touched);
