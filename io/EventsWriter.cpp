@@ -21,7 +21,10 @@ void writeEventsCsv(const Session& session, const DetectionResult& result,
                     const std::filesystem::path& file) {
   std::string out = "trial,actuated,actuation_time";
   for (const auto& a : session.arrays) out += ",touch_" + a.name;
-  out += "\n";
+  // After the columns of the earlier layout, so that readers of it find them where they were.
+  out += ",actuated_source";
+  for (const auto& a : session.arrays) out += ",touch_" + a.name + "_source";
+  out += ",excluded\n";
   for (const auto& t : result.trials) {
     out += std::to_string(t.trial) + (t.actuated ? ",1," : ",0,");
     if (t.actuated) out += number(t.actuationTime);
@@ -29,7 +32,10 @@ void writeEventsCsv(const Session& session, const DetectionResult& result,
       out += ",";
       if (touch.touched) out += number(touch.time);
     }
-    out += "\n";
+    out += t.actuatedManual ? ",manual" : ",detected";
+    for (std::size_t a = 0; a < t.touches.size(); ++a)
+      out += a < t.touchManual.size() && t.touchManual[a] ? ",manual" : ",detected";
+    out += t.excluded ? ",1\n" : ",0\n";
   }
   detail::writeFileAtomically(file, [&](const std::filesystem::path& tmp) {
     detail::OutputFile f(tmp);

@@ -11,7 +11,10 @@
 namespace actuate {
 
 // Columns: trial, actuated (0/1), actuation_time (s, empty when none), then touch_NAME for every
-// array of the session (the touch time, empty when none). Written atomically.
+// array of the session (the touch time, empty when none); then where those values came from:
+// actuated_source and touch_NAME_source for every array (`manual`: an annotation's, `detected`:
+// the detector's), and excluded (0/1: an annotation left the trial out of every cloud). The
+// values are the ones in use, manual where an annotation set them. Written atomically.
 void writeEventsCsv(const Session& session, const DetectionResult& result,
                     const std::filesystem::path& file);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "io/AnnotationsJson.h"
 #include "io/JsonDetail.h"
 #include "io/ResultWriter.h"
 #include "model/Error.h"
@@ -123,12 +124,8 @@ Project readProject(const fs::path& file) {
   if (version < 1) throw FileError(source, 0, "version", "must be 1 or 2");
   if (version == 1 && doc.contains("transform"))
     throw FileError(source, 0, "transform", "not in a version 1 project (added in version 2)");
-  // Version 2 leaves room for annotations, which a later version of actuate adds.
-  if (doc.contains("annotations"))
-    throw FileError(source, 0, "annotations",
-                    version == 1 ? "not in a version 1 project"
-                                 : "added by a later version of actuate: this one cannot read "
-                                   "them (update actuate to open this project)");
+  if (version == 1 && doc.contains("annotations"))
+    throw FileError(source, 0, "annotations", "not in a version 1 project (added in version 2)");
 
   const fs::path folder = absoluteNormal(file).parent_path();
   Project p;
@@ -154,6 +151,8 @@ Project readProject(const fs::path& file) {
   }
   if (const auto it = doc.find("transform"); it != doc.end() && !it->is_null())
     p.transform = storedTransformFromJson(*it, source);
+  if (const auto it = doc.find("annotations"); it != doc.end())
+    p.annotations = detail::annotationsFromJson(*it, source, "annotations");
   return p;
 }
 
@@ -186,6 +185,10 @@ void writeProject(const Project& project, const fs::path& file) {
   } else {
     doc["transform"] = nullptr;
   }
+  // Only when there are any: a project without labels reads as it did before they existed.
+  const Json annotations =
+      detail::annotationsToJson(project.annotations, file.string(), "annotations");
+  if (!annotations.empty()) doc["annotations"] = annotations;
   doc["output"] = pathToJson(project.output, folder);
   writeTextFile(detail::prettyJson(doc), file);
 }

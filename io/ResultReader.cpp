@@ -73,6 +73,20 @@ DetectionResult readEventsCsv(const Session& session, const std::filesystem::pat
             timeCol = need("actuation_time");
   std::vector<int> touchCols;
   for (const auto& a : session.arrays) touchCols.push_back(need("touch_" + a.name));
+  // Where the values came from (issue 17): all of these columns or none (a file written before
+  // annotations existed, read as all detected and none excluded).
+  const bool sources = csv.column("actuated_source") >= 0;
+  const int actuatedSourceCol = sources ? need("actuated_source") : -1;
+  const int excludedCol = sources ? need("excluded") : -1;
+  std::vector<int> touchSourceCols;
+  if (sources)
+    for (const auto& a : session.arrays)
+      touchSourceCols.push_back(need("touch_" + a.name + "_source"));
+  auto manual = [&](int col) {
+    const std::string_view v = csv.field(col);
+    if (v != "manual" && v != "detected") csv.fail(col, "expected manual or detected");
+    return v == "manual";
+  };
   DetectionResult result;
   while (csv.next()) {
     TrialDetection t;
@@ -91,6 +105,15 @@ DetectionResult readEventsCsv(const Session& session, const std::filesystem::pat
       touch.touched = !blank(csv.field(touchCols[a]));
       if (touch.touched) touch.time = csv.number(touchCols[a]);
       t.touches.push_back(touch);
+    }
+    t.touchManual.assign(touchCols.size(), 0);
+    if (sources) {
+      t.actuatedManual = manual(actuatedSourceCol);
+      for (std::size_t a = 0; a < touchSourceCols.size(); ++a)
+        t.touchManual[a] = manual(touchSourceCols[a]) ? 1 : 0;
+      const long long excluded = csv.integer(excludedCol);
+      if (excluded != 0 && excluded != 1) csv.fail(excludedCol, "expected 0 or 1");
+      t.excluded = excluded == 1;
     }
     result.trials.push_back(std::move(t));
   }

@@ -12,7 +12,10 @@ namespace actuate {
 
 // events.csv (writeEventsCsv) as a DetectionResult holding what the file has: per trial, whether
 // and when it actuated and each array's touch and time. Clouds and cells stay empty. Every array
-// of `session` must have its touch_NAME column.
+// of `session` must have its touch_NAME column. The source columns (actuated_source,
+// touch_NAME_source, excluded) fill actuatedManual, touchManual and excluded; a file without
+// them (written before issue 17) reads as all detected, none excluded. The detector's own values
+// behind a manual one are not in the file: `detected` stays empty.
 DetectionResult readEventsCsv(const Session& session, const std::filesystem::path& file);
 
 struct DensityCloud {

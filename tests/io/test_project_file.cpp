@@ -131,8 +131,11 @@ TEST(ProjectFile, BadTransformsAndVersionsAreRefusedNamingTheKey) {
   doc["version"] = 0;
   refuse(doc, "version", "must be 1 or 2");
   doc = good;
+  // Version 2 reads "annotations" (tests/io/test_annotations_file.cpp); version 1 has none.
+  doc["version"] = 1;
+  doc.erase("transform");
   doc["annotations"] = nlohmann::json::array();
-  refuse(doc, "annotations", "added by a later version of actuate");
+  refuse(doc, "annotations", "not in a version 1 project");
 
   // The writer refuses what the reader would.
   Project p;
