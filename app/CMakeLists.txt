@@ -21,14 +21,15 @@ endif()
 install(TARGETS actuate-cli RUNTIME DESTINATION bin)
 
 if(ACTUATE_BUILD_GUI)
-  find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent)
+  # Multimedia: hearing a trial (gui/TrialPlayer.cpp, QAudioOutput).
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent Multimedia)
   # The window, the document and its commands as a library, so that widget tests drive the
   # real window; the executable adds only main().
   add_library(actuate_gui STATIC gui/MainWindow.cpp gui/Document.cpp gui/Commands.cpp
     gui/Application.cpp gui/Feedback.cpp gui/SessionLoader.cpp gui/FileActions.cpp
-    gui/ExportActions.cpp gui/TrialPanel.cpp gui/RegistrationPanel.cpp gui/TrialInspector.cpp gui/AnnotationPanel.cpp)
+    gui/ExportActions.cpp gui/TrialPanel.cpp gui/RegistrationPanel.cpp gui/TrialInspector.cpp gui/AnnotationPanel.cpp gui/TrialPlayer.cpp)
   target_link_libraries(actuate_gui PUBLIC actuate_widgets actuate_app_common actuate_resources Qt5::Concurrent
-    PRIVATE actuate_warnings)
+    PRIVATE Qt5::Multimedia actuate_warnings)
   set_target_properties(actuate_gui PROPERTIES AUTOMOC ON)
   add_executable(actuate gui/gui_main.cpp)
   target_link_libraries(actuate PRIVATE actuate_gui actuate_warnings)

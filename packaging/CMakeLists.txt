@@ -2,7 +2,8 @@
 #   cmake --build build --target package     -> build/actuate_<version>_<arch>.deb
 # The package depends on the runtime libraries the executables link (dpkg-shlibdeps finds them:
 # Debian's runtime packages, not the -dev ones), and on the plugins Qt loads at run time, which
-# no executable links and dpkg-shlibdeps therefore misses: libqt5svg5 draws the SVG icons.
+# no executable links and dpkg-shlibdeps therefore misses: libqt5svg5 draws the SVG icons, and
+# libqt5multimedia5-plugins holds the audio outputs (ALSA, PulseAudio) that play a trial.
 if(ACTUATE_BUILD_GUI)
   install(FILES actuate.desktop DESTINATION share/applications)
   install(FILES ${PROJECT_SOURCE_DIR}/resources/actuate.svg
@@ -19,9 +20,10 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-# Added to what dpkg-shlibdeps finds: the qsvg icon engine and image plugins (resources/).
+# Added to what dpkg-shlibdeps finds: the qsvg icon engine and image plugins (resources/), and
+# Qt Multimedia's audio plugins (without them the workbench finds no output and cannot play).
 if(ACTUATE_BUILD_GUI)
-  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libqt5svg5")
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libqt5svg5, libqt5multimedia5-plugins")
 endif()
 # Xvfb and xauth for rendering on machines without a display (actuate-cli render under xvfb-run).
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "xvfb, xauth")

@@ -20,6 +20,7 @@
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSettings>
+#include <QStyle>
 #include <QStatusBar>
 #include <QTableView>
 #include <QTimer>
@@ -40,6 +41,7 @@
 #include "app/gui/SessionLoader.h"
 #include "app/gui/TrialInspector.h"
 #include "app/gui/TrialPanel.h"
+#include "app/gui/TrialPlayer.h"
 #include "model/Camera.h"
 #include "model/ColorMap.h"
 #include "widgets/ModelView.h"
@@ -197,6 +199,7 @@ MainWindow::MainWindow(QWidget* parent)
   });
 
   buildMenus();
+  buildPlayback();
 
   // Reading and simulating.
   SessionLoader* loader = files_->loader();
@@ -632,6 +635,66 @@ void MainWindow::onViewClicked(double x, double y) {
   const CloudPoint& p = cloud[pick->index];
   selectTrial(p.trial);
   feedback_->status(QString("%1 point of trial %2").arg(layerName(pick->layer)).arg(p.trial), 5000);
+}
+
+// --- hearing a trial ---------------------------------------------------------------------------
+
+void MainWindow::buildPlayback() {
+  player_ = new TrialPlayer(nullptr, this);
+  play_ = new QAction(style()->standardIcon(QStyle::SP_MediaPlay), "&Play Trial", this);
+  // Window-wide; a line edit or spin box with the focus still types its space (they accept the
+  // shortcut override for printable keys).
+  play_->setShortcut(Qt::Key_Space);
+  play_->setShortcutContext(Qt::WindowShortcut);
+  connect(play_, &QAction::triggered, this, &MainWindow::togglePlayback);
+  QMenu* menu = menuBar()->addMenu("&Playback");
+  menu->addAction(play_);
+  QToolBar* bar = addToolBar("Playback");
+  bar->setObjectName("PlaybackToolbar");
+  bar->addAction(play_);
+  // The cursor and the heatmaps follow the sound.
+  connect(player_, &TrialPlayer::positionChanged, this, [this](double seconds) {
+    inspector_->timeline()->setCursorTime(seconds);
+    inspector_->showTactileAt(seconds);
+  });
+  connect(player_, &TrialPlayer::stateChanged, this, &MainWindow::refreshPlayAction);
+  connect(player_, &TrialPlayer::availabilityChanged, this, &MainWindow::refreshPlayAction);
+  connect(player_, &TrialPlayer::failed, this, [this](const QString& message) { feedback_->status(message); });
+  // Another session or another trial: what was playing is no longer on screen.
+  connect(files_, &FileActions::sessionOpened, this, [this] {
+    player_->stop();
+    player_->recheck();
+    refreshPlayAction();
+  });
+  connect(trials_, &TrialPanel::selectionChanged, player_, &TrialPlayer::stop);
+  refreshPlayAction();
+}
+
+void MainWindow::refreshPlayAction() {
+  const bool playing = player_->state() == TrialPlayer::State::Playing;
+  play_->setIcon(style()->standardIcon(playing ? QStyle::SP_MediaPause : QStyle::SP_MediaPlay));
+  play_->setText(playing ? "&Pause" : "&Play Trial");
+  play_->setEnabled(player_->available() && doc_->hasSession());
+  play_->setToolTip(player_->available()
+                        ? QString("Play the trial shown in the timeline, or its visible range when "
+                                  "zoomed; Space plays and pauses")
+                        : player_->unavailableReason());
+}
+
+void MainWindow::togglePlayback() {
+  switch (player_->state()) {
+    case TrialPlayer::State::Playing: player_->pause(); return;
+    case TrialPlayer::State::Paused: player_->resume(); return;
+    case TrialPlayer::State::Stopped: break;
+  }
+  const Session* session = doc_->session();
+  const auto range = playRangeOf(*inspector_->timeline());
+  if (!session || !range) {
+    feedback_->status("No trial in the timeline to play yet", 5000);
+    return;
+  }
+  if (player_->play(session->audio, range->first, range->second))
+    feedback_->status(QString("Playing %1 to %2 s").arg(range->first, 0, 'f', 2).arg(range->second, 0, 'f', 2), 5000);
 }
 
 // --- closing and dropping ---------------------------------------------------------------------

@@ -34,6 +34,7 @@ class TactileHeatmapView;
 class TimelineView;
 class TrialInspector;
 class TrialPanel;
+class TrialPlayer;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -95,6 +96,11 @@ class MainWindow : public QMainWindow {
   // Trial ids of the selected rows of the trial table.
   std::vector<int> selectedTrials() const;
   void selectTrial(int trial);
+  // Hearing a trial (app/gui/TrialPlayer.h): the player, and View > Play Trial (Space), which
+  // plays the trial the timeline shows, or its visible range when zoomed, and pauses. Disabled,
+  // with the reason as its tooltip, where there is no audio output.
+  TrialPlayer* player() const { return player_; }
+  QAction* playAction() const { return play_; }
 
  signals:
   void sessionLoaded(const QString& folder);
@@ -118,6 +124,9 @@ class MainWindow : public QMainWindow {
   void refreshUncertainty(bool render = true);
   void onViewClicked(double x, double y);
   void showTrialInTimeline();
+  void buildPlayback();
+  void togglePlayback();
+  void refreshPlayAction();
 
   Document* doc_ = nullptr;
   std::unique_ptr<Feedback> feedback_;
@@ -133,6 +142,8 @@ class MainWindow : public QMainWindow {
   TrialPanel* trials_ = nullptr;
   RegistrationPanel* registration_ = nullptr;
   TrialInspector* inspector_ = nullptr;
+  TrialPlayer* player_ = nullptr;
+  QAction* play_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QPushButton* stop_ = nullptr;
   bool trialChosen_ = false;

@@ -22,6 +22,16 @@ if(ACTUATE_BUILD_GUI)
   set_tests_properties(gui.main_window PROPERTIES LABELS "gui;xvfb" TIMEOUT 900 RUN_SERIAL TRUE
     ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
 
+  # Hearing a trial (app/gui/TrialPlayer): the PCM, the position mapping, the player with a fake
+  # output, and the window's Play action (Qt Multimedia for its own look at the default device).
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Multimedia)
+  add_executable(test_playback test_playback.cpp)
+  target_link_libraries(test_playback PRIVATE actuate_gui GTest::gtest Qt5::Test Qt5::Multimedia actuate_warnings)
+  target_compile_definitions(test_playback PRIVATE ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
+  add_test(NAME gui.playback COMMAND test_playback)
+  set_tests_properties(gui.playback PROPERTIES LABELS "gui;xvfb" TIMEOUT 600 RUN_SERIAL TRUE
+    ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
+
   # Without a display: --version, a clear refusal, and the headless demo (runs its own xvfb-run).
   add_test(NAME gui.no_display COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_no_display.sh
     $<TARGET_FILE:actuate> ${CMAKE_CURRENT_BINARY_DIR}/no-display ${PROJECT_VERSION})

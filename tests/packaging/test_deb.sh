@@ -20,9 +20,12 @@ depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
 [ -n "$depends" ] || fail "no Depends field"
 case "$depends" in *-dev*) fail "depends on a -dev package: $depends" ;; esac
-for lib in libqt5widgets5 libqt5svg5 libvtk9.1 libpcl-io1.13 libassimp5 libsndfile1; do
+for lib in libqt5widgets5 libqt5svg5 libqt5multimedia5-plugins libvtk9.1 libpcl-io1.13 libassimp5 libsndfile1; do
   case "$depends" in *"$lib"*) ;; *) fail "Depends lacks $lib" ;; esac
 done
+# The Multimedia library itself (shlibdeps), not only its plugins (our own entry), which the
+# pattern above would also match.
+echo "$depends" | grep -Eq '(^|, )libqt5multimedia5( |,|$)' || fail "Depends lacks libqt5multimedia5"
 [ "$(dpkg-deb -f "$deb" Version)" = "$version" ] || fail "version is not $version"
 
 root="$work/root"
