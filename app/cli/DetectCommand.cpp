@@ -1,4 +1,4 @@
-// actuate-cli detect SESSION [detection flags] --out DIR
+// actuate-cli detect SESSION [detection flags] [--annotations FILE] --out DIR
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 void addDetectCommand(CLI::App& app) {
   struct Options {
-    std::string session, out;
+    std::string session, out, annotations;
     bool quiet = false;
     DetectionOptions detection;
   };
@@ -28,16 +28,20 @@ void addDetectCommand(CLI::App& app) {
   cmd->add_option("SESSION", opt->session, "Session folder")->required();
   cmd->add_option("--out", opt->out, "Output folder")->required();
   cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
+  addAnnotationsOption(*cmd, opt->annotations);
   opt->detection.add(*cmd);
   cmd->callback([opt] {
     const DetectionParams params = opt->detection.resolve();
     const auto t0 = std::chrono::steady_clock::now();
     const Session session = readSession(opt->session);
     for (const auto& w : session.warnings) std::cerr << "warning: " << w << "\n";
+    // Checked against the session before the work, so that a wrong trial or array costs nothing.
+    const Annotations annotations =
+        opt->annotations.empty() ? Annotations{} : readAnnotationsFor(opt->annotations, session);
     const auto t1 = std::chrono::steady_clock::now();
     EventDetector detector(session);
     ProgressReporter progress("detect", opt->quiet);
-    const DetectionResult result = detector.detect(params, std::ref(progress));
+    const DetectionResult result = detector.detect(params, annotations, std::ref(progress));
     for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";
     const auto t2 = std::chrono::steady_clock::now();
 
@@ -65,6 +69,12 @@ void addDetectCommand(CLI::App& app) {
     for (std::size_t a = 0; a < touches.size(); ++a)
       std::cout << " " << session.arrays[a].name << " " << touches[a];
     std::cout << "\nT           " << result.clouds.tactile.size() << " points\n";
+    if (!opt->annotations.empty()) {
+      const AnnotationCounts& n = result.annotationCounts;
+      std::cout << "annotations " << n.trials << " trial(s): " << n.actuated << " actuation, "
+                << n.touches << " touch, " << n.excluded << " excluded, " << n.disagreements
+                << " disagreeing with the detector\n";
+    }
     if (shortBg) std::cout << "short bg    " << shortBg << " trial(s) with a background window cut short\n";
     std::cout << "audio k     " << result.audioK << "\n";
     std::cout << "time        load " << secs(t1 - t0).count() << " s, detect "

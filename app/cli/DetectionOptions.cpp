@@ -2,9 +2,23 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/AnnotationsFile.h"
 #include "io/ParamsJson.h"
 
 namespace actuate {
+
+void addAnnotationsOption(CLI::App& cmd, std::string& file) {
+  cmd.add_option("--annotations", file,
+                 "Annotations file (actuate-annotations JSON): manual labels that win over the "
+                 "detectors")
+      ->check(CLI::ExistingFile);
+}
+
+Annotations readAnnotationsFor(const std::filesystem::path& file, const Session& session) {
+  Annotations annotations = readAnnotationsFile(file);
+  validateAnnotations(session, annotations, file.string());
+  return annotations;
+}
 
 void DetectionOptions::add(CLI::App& cmd) {
   cmd.add_option("--params", paramsFile_, "Parameters file (JSON)")->check(CLI::ExistingFile);

@@ -1,10 +1,12 @@
 // actuate-cli process SESSION [--model FILE] [--params FILE] [--seed-transform FILE |
-//                     --seed-pairs FILE] [--project FILE [--register]] [--save-project FILE]
-//                     --out DIR
+//                     --seed-pairs FILE] [--project FILE [--register]] [--annotations FILE]
+//                     [--save-project FILE] --out DIR
 // The whole method on one session through model/Pipeline: detection, registration onto the
 // model, density; every result as a file, and report.json with what it takes to reproduce them.
 // A project's stored transform (version 2) is used as it is unless a seed flag or --register
-// asks for a registration (docs/cli.md, "When a stored transform is used as it is").
+// asks for a registration (docs/cli.md, "When a stored transform is used as it is"). The
+// project's annotations, or those of --annotations (which replace them), are applied through
+// Pipeline::setAnnotations, as the workbench applies them.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +27,7 @@
 #include "widgets/OffscreenRenderer.h"
 #endif
 #include "app/cli/Sha256.h"
+#include "io/AnnotationsFile.h"
 #include "io/AudioFile.h"
 #include "io/EventsWriter.h"
 #include "io/LibraryVersions.h"
@@ -118,6 +121,19 @@ void runProcess(const ProcessOptions& opt) {
   const std::optional<StoredTransform> stored =
       !flagSeed && !opt.reregister ? project.transform : std::nullopt;
   const ColorMap colors = ColorMap::byName(opt.colorMap);
+  // Annotations: the file's replace the project's whole, as a seed flag replaces its seed. The
+  // file is read here, before the work; it is checked against the session once that is read.
+  Annotations annotations = project.annotations;
+  std::string annotationsFrom = annotations.empty() ? "none" : "project";
+  fs::path annotationsSource = annotations.empty() ? fs::path() : fs::path(opt.project);
+  if (!opt.annotations.empty()) {
+    if (!annotations.empty())
+      std::cerr << "note: --annotations replaces the " << annotations.size()
+                << " annotation(s) of the project\n";
+    annotations = readAnnotationsFile(opt.annotations);
+    annotationsFrom = "file";
+    annotationsSource = opt.annotations;
+  }
   SamplingOptions sampling = project.modelSampling;
   if (opt.modelPoints) sampling.count = *opt.modelPoints;
   if (opt.modelSeed) sampling.seed = *opt.modelSeed;
@@ -128,6 +144,7 @@ void runProcess(const ProcessOptions& opt) {
   readOptions.audioBackground = params.detection.audio.backgroundSeconds;
   const Session session = readSession(sessionDir, readOptions);
   for (const auto& w : session.warnings) std::cerr << "warning: " << w << "\n";
+  validateAnnotations(session, annotations, annotationsSource.string());
   clock.lap("load_session");
 
   // The model: --model, else the project's, else the session's manifest (relative to it).
@@ -159,6 +176,7 @@ void runProcess(const ProcessOptions& opt) {
   } catch (const Error& e) {  // too few or non-finite points: say which file
     throw FileError(modelPath.string(), 0, "", e.what());
   }
+  pipeline->setAnnotations(annotations);
   ProgressReporter detectProgress("detect", opt.quiet);
   const DetectionResult& detection = pipeline->detect(params.detection, std::ref(detectProgress));
   clock.lap("detect");
@@ -231,6 +249,9 @@ void runProcess(const ProcessOptions& opt) {
                      {"applied_scale", model.appliedScale},
                      {"points", model.cloud.size()}};
   inputs["project"] = opt.project.empty() ? Json(nullptr) : fileEntry(opt.project, opt.project);
+  inputs["annotations"] = annotationsFrom == "file"
+                              ? fileEntry(annotationsSource, annotationsSource.string())
+                              : Json(nullptr);
   Json seedJson = {{"from", flagSeed ? "command line" : (seed.empty() ? "none" : "project")}};
   if (flagSeed)
     seedJson["file"] = fileEntry(opt.registration.seedFile(), opt.registration.seedFile());
@@ -275,6 +296,19 @@ void runProcess(const ProcessOptions& opt) {
     report["warnings"] = session.warnings;
     for (const auto& w : detection.warnings) report["warnings"].push_back(w);
   }
+  {  // What the researcher's labels changed (DetectionResult::annotationCounts).
+    const AnnotationCounts& n = detection.annotationCounts;
+    report["annotations"] = {
+        {"from", annotationsFrom},
+        {"path", annotationsSource.empty() ? Json(nullptr)
+                                           : Json(absoluteNormal(annotationsSource).string())},
+        {"trials", n.trials},
+        {"actuated", n.actuated},
+        {"touches", n.touches},
+        {"excluded", n.excluded},
+        {"notes", n.notes},
+        {"disagreements", n.disagreements}};
+  }
   report["registration"] = Json::parse(transformRecordToJson(record));
   // The pipeline's estimate of the functional part (DensityEstimator.h: DensityPeak).
   const PointCloud& modelCloud = pipeline->modelCloud();
@@ -306,6 +340,7 @@ void runProcess(const ProcessOptions& opt) {
     saved.parameters = params;
     saved.seed = seed;
     saved.transform = StoredTransform{T, record.madeBy};
+    saved.annotations = annotations;
     saved.output = absoluteNormal(outDir);
     const fs::path projectFolder = absoluteNormal(opt.saveProject).parent_path();
     fs::create_directories(projectFolder, ec);
@@ -322,6 +357,12 @@ void runProcess(const ProcessOptions& opt) {
   for (std::size_t a = 0; a < touches.size(); ++a)
     std::cout << " " << session.arrays[a].name << " " << touches[a];
   std::cout << "\nT            " << detection.clouds.tactile.size() << " points\n";
+  if (!annotations.empty()) {
+    const AnnotationCounts& n = detection.annotationCounts;
+    std::cout << "annotations  " << n.trials << " trial(s) from " << annotationsSource.string()
+              << ": " << n.actuated << " actuation, " << n.touches << " touch, " << n.excluded
+              << " excluded, " << n.disagreements << " disagreeing with the detector\n";
+  }
   printRegistration(record, std::cout);
   std::snprintf(line, sizeof line,
                 "density      %zu of %zu model points with evidence, max F %.3f\n",
@@ -365,6 +406,7 @@ void addProcessCommand(CLI::App& app) {
   cmd->add_option("--out", opt->out, "Output folder (or the project's \"output\")");
   cmd->add_option("--color-map", opt->colorMap, "Colours of F in the density cloud")
       ->capture_default_str();
+  addAnnotationsOption(*cmd, opt->annotations);
   cmd->add_flag("--register", opt->reregister,
                 "Register from the project's seed even when it stores a transform");
   cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");

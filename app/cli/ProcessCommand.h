@@ -16,6 +16,8 @@ namespace actuate {
 
 struct ProcessOptions {
   std::string session, model, project, saveProject, out, colorMap = "viridis";
+  // --annotations FILE: replaces the project's annotations (never merged with them).
+  std::string annotations;
   std::optional<std::size_t> modelPoints;
   std::optional<std::uint64_t> modelSeed;
   bool quiet = false;

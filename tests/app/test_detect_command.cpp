@@ -80,7 +80,9 @@ TEST_F(DetectCommand, WritesEventsCsvAndCloudsMatchingTheGroundTruth) {
   EXPECT_THAT(text, HasSubstr("trials      20"));
   const auto rows = lines(out / "events.csv");
   ASSERT_EQ(rows.size(), 21u);
-  EXPECT_EQ(rows[0], "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm");
+  EXPECT_EQ(rows[0],
+            "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm,actuated_source,"
+            "touch_f1_source,touch_f2_source,touch_f3_source,touch_palm_source,excluded");
   const actuate::Session session = actuate::readSession(root_ / "s");
   int positives = 0, touches = 0, agree = 0;
   // A+ / A- hold a point only for trials in which the actuation array touched (issue 15).
@@ -88,7 +90,7 @@ TEST_F(DetectCommand, WritesEventsCsvAndCloudsMatchingTheGroundTruth) {
   int positivePoints = 0, negativePoints = 0;
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const auto f = split(rows[i]);
-    ASSERT_EQ(f.size(), 7u) << rows[i];
+    ASSERT_EQ(f.size(), 13u) << rows[i];  // 7 values, 5 sources, excluded
     EXPECT_EQ(std::stoi(f[0]), static_cast<int>(i - 1));
     const bool actuated = f[1] == "1";
     EXPECT_EQ(actuated, !f[2].empty());  // a time exactly when actuated

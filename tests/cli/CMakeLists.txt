@@ -15,3 +15,6 @@ actuate_add_gtest(test_cli_simulate SOURCES CliTestSupport.cpp test_simulate_tou
 # suggest and explore (issue 15).
 actuate_add_gtest(test_cli_suggest SOURCES CliTestSupport.cpp test_suggest_explore.cpp
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)
+# Manual annotations: process and detect --annotations, a project's annotations (issue 17).
+actuate_add_gtest(test_cli_annotations SOURCES CliTestSupport.cpp test_annotations_cli.cpp
+  LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)

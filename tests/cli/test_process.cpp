@@ -75,7 +75,9 @@ TEST(Process, EventCloudsHaveTrialArrayTime) {
   std::istringstream rows(readText(processedFolder() / "events.csv"));
   std::string row;
   std::getline(rows, row);
-  ASSERT_EQ(row, "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm");
+  ASSERT_EQ(row,
+            "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm,actuated_source,"
+            "touch_f1_source,touch_f2_source,touch_f3_source,touch_palm_source,excluded");
   int f3Touched = 0;
   while (std::getline(rows, row)) {
     std::vector<std::string> cells;
@@ -94,11 +96,16 @@ TEST(Process, EventsCsvHasOneRowPerTrial) {
   std::istringstream lines(readText(processedFolder() / "events.csv"));
   std::string line;
   ASSERT_TRUE(std::getline(lines, line));
-  EXPECT_EQ(line, "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm");
+  // The detector's columns, then where each value came from (issue 17: no annotations here).
+  EXPECT_EQ(line,
+            "trial,actuated,actuation_time,touch_f1,touch_f2,touch_f3,touch_palm,actuated_source,"
+            "touch_f1_source,touch_f2_source,touch_f3_source,touch_palm_source,excluded");
   int rows = 0;
   while (std::getline(lines, line))
     if (!line.empty()) {
       EXPECT_EQ(line.rfind(std::to_string(rows) + ",", 0), 0u) << line;
+      EXPECT_NE(line.find(",detected,detected,detected,detected,detected,0"), std::string::npos)
+          << line;
       ++rows;
     }
   EXPECT_EQ(rows, 30);

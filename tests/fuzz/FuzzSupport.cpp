@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "io/AnnotationsFile.h"
 #include "io/AudioFile.h"
 #include "io/CameraFile.h"
 #include "io/ResultWriter.h"
@@ -255,6 +256,26 @@ std::map<std::string, std::string> seedsFor(const std::string& target) {
     seeds["bare.ply"] =
         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
         "property float z\nend_header\n1 2 3\n";
+  } else if (target == "annotations") {
+    // Every key, a touch time and a "no touch", and a bare trial beside them.
+    Annotations all;
+    TrialAnnotation a;
+    a.trial = 0;
+    a.actuated = true;
+    a.actuationTime = 12.25;
+    a.touches = {{"f1", 3.5}, {"palm", std::nullopt}};
+    a.note = "cable";
+    all[a.trial] = a;
+    TrialAnnotation b;
+    b.trial = 1;
+    b.actuated = false;
+    b.exclude = true;
+    all[b.trial] = b;
+    const fs::path file = scratchDir() / "seed.annotations.json";
+    writeAnnotationsFile(all, file);
+    seeds["annotations.json"] = slurp(file);
+    seeds["empty.json"] =
+        "{\"format\": \"actuate-annotations\", \"version\": 1, \"annotations\": []}\n";
   } else {
     throw std::invalid_argument("no such fuzz target: " + target);
   }
@@ -265,7 +286,7 @@ const char* const* targetNames() {
   static const char* const names[] = {"session_json", "tactile_csv", "poses_csv", "trials_csv",
                                       "wav",          "project",     "ply",       "pcd",
                                       "mesh",         "ground_truth", "camera",    "result_ply",
-                                      nullptr};
+                                      "annotations",  nullptr};
   return names;
 }
 
