@@ -41,8 +41,10 @@ TimelineTrial trialMarks(const Session& session, const EventDetector& prepared,
   m.actuationEndTime = td.actuationEndTime;
   m.backgroundShort = td.backgroundShort;
   m.actuationManual = td.actuatedManual;
-  m.detectedActuated = td.detected.actuated;
-  m.detectedActuationTime = td.detected.actuationTime;
+  // Where nothing is manual the detector's values are those in use (a result read back from
+  // events.csv may not fill `detected` at all).
+  m.detectedActuated = td.actuatedManual ? td.detected.actuated : td.actuated;
+  m.detectedActuationTime = td.actuatedManual ? td.detected.actuationTime : td.actuationTime;
   m.excluded = td.excluded;
   m.touches.resize(session.arrays.size());
   for (std::size_t a = 0; a < session.arrays.size(); ++a) {
@@ -53,12 +55,11 @@ TimelineTrial trialMarks(const Session& session, const EventDetector& prepared,
       touch.touched = td.touches[a].touched;
       touch.time = td.touches[a].time;
     }
-    // A result read back from events.csv may carry no per-array detected values.
     touch.manual = a < td.touchManual.size() && td.touchManual[a];
-    if (a < td.detected.touched.size()) touch.detectedTouched = td.detected.touched[a] != 0;
-    else touch.detectedTouched = touch.touched;
-    if (a < td.detected.touchTimes.size()) touch.detectedTime = td.detected.touchTimes[a];
-    else if (touch.touched) touch.detectedTime = touch.time;
+    const bool known = touch.manual && a < td.detected.touched.size() &&
+                       a < td.detected.touchTimes.size();
+    touch.detectedTouched = known ? td.detected.touched[a] != 0 : touch.touched;
+    touch.detectedTime = known ? td.detected.touchTimes[a] : touch.time;
   }
   // The detector's searched frames start at the first frame at or after actuate_start.
   m.counts = prepared.audioCounts(ti, params);
