@@ -24,8 +24,7 @@ namespace actuate {
 namespace {
 
 enum TrialColumn {
-  kTrial, kTouched, kActuated, kEventTime, kAPoint, kTouchTimes, kTruthActuated, kTruthTouched,
-  kManual, kNote, kColumns
+  kTrial, kTouched, kActuated, kEventTime, kAPoint, kTouchTimes, kTruth, kManual, kColumns
 };
 
 // What a row is, for the category filter (a bit set in column 0's kCategoryRole).
@@ -34,8 +33,7 @@ constexpr int kCategoryRole = Qt::UserRole + 1;
 
 const QStringList& headers() {
   // Short, so that the table fits its dock; the tooltips say them in full.
-  static const QStringList h = {"trial", "touched", "act.", "event s", "A", "touch s", "GT act.", "GT touched",
-                                "manual", "note"};
+  static const QStringList h = {"trial", "touched", "act.", "event s", "A", "touch s", "truth", "manual"};
   return h;
 }
 
@@ -44,10 +42,9 @@ const QStringList& headerTips() {
       "The trial's id (trials.csv)", "The arrays with a touch event", "Actuated: the audio detector's verdict",
       "Onset of the auditory event, seconds", "Which cloud the actuation array's point went to (A+ or A-)",
       "Times of the touch events, seconds (arrays touching together share one)",
-      "Ground truth: actuated (simulated sessions)", "Ground truth: the arrays that touched",
-      "The values set by hand (the Annotation dock; dragging on the timeline); \u2260 detector: the "
-      "detector now finds otherwise",
-      "The annotation's note"};
+      "Ground truth (simulated sessions): actuated or not, and the arrays that touched",
+      "The values set by hand (the Annotation dock; dragging on the timeline) and the note; \u2260 "
+      "detector: the detector now finds otherwise"};
   return h;
 }
 
@@ -128,7 +125,8 @@ TrialPanel::TrialPanel(Document* doc, QWidget* parent) : QWidget(parent), doc_(d
   table_->verticalHeader()->setVisible(false);
   // Sized to the contents once a session opens, not on every refill (that measures every row).
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Interactive);
-  table_->horizontalHeader()->setStretchLastSection(true);
+  // No stretched last section: stretched, the manual column took the width the vertical scroll
+  // bar needs once it appears, and pushed itself out of view.
   connect(filter_, &QLineEdit::textChanged, proxy_, &QSortFilterProxyModel::setFilterFixedString);
   connect(category_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
     static const int masks[] = {0, kIsManual, kIsDisagreeing, kIsExcluded};
@@ -241,13 +239,15 @@ void TrialPanel::refill() {
     if (const auto it = aPoints.find(session->trials[i].index); it != aPoints.end()) aPoint = it->second;
     row << textItem(touched) << textItem(actuated) << numberItem(eventTime, 3) << textItem(aPoint)
         << textItem(touchTimes);
-    QString truthActuated, truthTouched;
+    // One column for the truth, so that the table fits its dock with the manual column beside it.
+    QString truth;
     if (session->groundTruth && i < session->groundTruth->trials.size()) {
       const auto& g = session->groundTruth->trials[i];
-      truthActuated = g.actuated ? "yes" : "no";
-      for (const auto& n : g.touched) truthTouched += (truthTouched.isEmpty() ? "" : ",") + QString::fromStdString(n);
+      QString touched;
+      for (const auto& n : g.touched) touched += (touched.isEmpty() ? "" : ",") + QString::fromStdString(n);
+      truth = QString(g.actuated ? "yes" : "no") + (touched.isEmpty() ? "" : ": " + touched);
     }
-    row << textItem(truthActuated) << textItem(truthTouched);
+    row << textItem(truth);
     // Which values are the researcher's, and whether the detector now disagrees with them.
     QStringList manual;
     QString note, disagreement;
@@ -276,15 +276,18 @@ void TrialPanel::refill() {
     }
     QString manualText = manual.join(", ");
     if (!disagreement.isEmpty()) manualText += (manualText.isEmpty() ? "" : " ") + QString("\u2260 detector");
+    // The note ends the cell (the column is capped in width; the tooltip holds it whole).
+    if (!note.isEmpty()) manualText += (manualText.isEmpty() ? "" : " ") + QString("\u201c%1\u201d").arg(note);
     auto* manualItem = textItem(manualText);
+    QStringList tip;
+    if (!disagreement.isEmpty()) tip << disagreement;
+    if (!note.isEmpty()) tip << "Note: " + note;
+    manualItem->setToolTip(tip.join("\n"));
     if (!disagreement.isEmpty()) {
-      manualItem->setToolTip(disagreement);
       manualItem->setBackground(QColor(255, 217, 138));  // the amber of the workbench's warnings
       manualItem->setForeground(QColor(74, 48, 0));
     }
-    auto* noteItem = textItem(note);
-    noteItem->setToolTip(note);
-    row << manualItem << noteItem;
+    row << manualItem;
     row.front()->setData(category, kCategoryRole);
     if (category & kIsExcluded) {
       // Greyed: the trial contributes nothing to the clouds.
@@ -303,6 +306,8 @@ void TrialPanel::refill() {
   refilling_ = false;
   if (!columnsSized_ && d && fresh->rowCount() > 0) {  // sized to the detection's contents
     table_->resizeColumnsToContents();
+    // A long note must not push the table past its dock; the tooltip shows it whole.
+    table_->setColumnWidth(kManual, std::min(table_->columnWidth(kManual), 160));
     columnsSized_ = true;
     int width = 0;
     for (int c = 0; c < kColumns; ++c) width += table_->columnWidth(c);

@@ -29,6 +29,7 @@
 #include "io/ProjectFile.h"
 #include "io/ResultReader.h"
 #include "io/TransformFile.h"
+#include "tests/MouseDrag.h"
 #include "tests/gui/GuiTestSupport.h"
 #include "widgets/TactileHeatmapView.h"
 #include "widgets/TimelineView.h"
@@ -37,7 +38,7 @@ namespace actuate {
 namespace {
 
 // The trial table's columns the annotations add (TrialPanel: appended after the others).
-constexpr int kTrialColumn = 0, kManualColumn = 8, kNoteColumn = 9;
+constexpr int kTrialColumn = 0, kManualColumn = 7;
 
 struct Window {
   Window() {
@@ -128,18 +129,7 @@ void expectDensityShift(const Document* doc, const DensityResult& before, const 
 
 Eigen::Vector3d mapped(const Eigen::Matrix4d& T, const Eigen::Vector3d& p) { return (T * p.homogeneous()).head<3>(); }
 
-// A drag on a widget from x0 to x1 at height y (press, moves, release), as a user's mouse does it.
-void drag(QWidget* w, int x0, int x1, int y) {
-  QTest::mousePress(w, Qt::LeftButton, Qt::NoModifier, QPoint(x0, y));
-  const int step = x1 > x0 ? 8 : -8;
-  for (int x = x0 + step; step > 0 ? x < x1 : x > x1; x += step) {
-    QMouseEvent move(QEvent::MouseMove, QPointF(x, y), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
-    QApplication::sendEvent(w, &move);
-  }
-  QMouseEvent last(QEvent::MouseMove, QPointF(x1, y), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
-  QApplication::sendEvent(w, &last);
-  QTest::mouseRelease(w, Qt::LeftButton, Qt::NoModifier, QPoint(x1, y));
-}
+void drag(QWidget* w, int x0, int x1, int y) { testing::mouseDrag(w, x0, x1, y, 8); }
 
 TEST(Annotations, NotActuatedInTheComboMovesThePointToAMinusAndTheDensityFollowsAsOneUndoStep) {
   Window win;
@@ -273,7 +263,7 @@ TEST(Annotations, ExcludeAndNoteInTheDockLeaveTheTrialOutAndShowInTheTable) {
   ASSERT_EQ(doc->undoStack()->count(), steps + 2);
   EXPECT_EQ(doc->annotations().at(id).note, "the arm slipped");
   EXPECT_TRUE(doc->annotations().at(id).excluded());
-  EXPECT_EQ(cell(win.w, id, kNoteColumn), "the arm slipped");
+  EXPECT_EQ(cell(win.w, id, kManualColumn), QString::fromUtf8("excluded \u201cthe arm slipped\u201d"));
   EXPECT_EQ(doc->detection()->clouds.tactile.size(), after.clouds.tactile.size());
 
   // Two undos: the note, then the exclusion; everything as it was.
