@@ -144,20 +144,7 @@ Annotations readAnnotationsFile(const std::filesystem::path& file) {
   const std::string source = file.string();
   const detail::Json doc = detail::readJsonFile(file, source);
   detail::checkKeys(doc, {"format", "version", "annotations"}, "", source, "unknown key");
-  std::string format;
-  detail::take(doc, "format", "", source, format);
-  if (format != kFormat)
-    throw FileError(source, 0, "format",
-                    format.empty() ? std::string("missing: \"") + kFormat + "\""
-                                   : "is '" + format + "', not \"" + kFormat + "\"");
-  if (!doc.contains("version")) throw FileError(source, 0, "version", "missing");
-  int version = 0;
-  detail::take(doc, "version", "", source, version);
-  if (version > kVersion)
-    throw FileError(source, 0, "version",
-                    "is " + std::to_string(version) + ": newer than this actuate reads (" +
-                        std::to_string(kVersion) + ")");
-  if (version < 1) throw FileError(source, 0, "version", "must be 1");
+  detail::formatVersion(doc, kFormat, kVersion, source);
   const auto it = doc.find("annotations");
   if (it == doc.end())
     throw FileError(source, 0, "annotations", "missing: the array of annotations");

@@ -91,4 +91,26 @@ Json rigidTransformToJson(const Eigen::Matrix4d& transform) {
   return rows;
 }
 
+int formatVersion(const Json& doc, const char* format, int newest, const std::string& source) {
+  std::string found;
+  take(doc, "format", "", source, found);
+  if (found != format)
+    throw FileError(source, 0, "format",
+                    found.empty() ? std::string("missing: \"") + format + "\""
+                                  : "is '" + found + "', not \"" + format + "\"");
+  if (!doc.contains("version")) throw FileError(source, 0, "version", "missing");
+  int version = 0;
+  take(doc, "version", "", source, version);
+  if (version > newest)
+    throw FileError(source, 0, "version",
+                    "is " + std::to_string(version) + ": newer than this actuate reads (" +
+                        std::to_string(newest) + ")");
+  if (version < 1)
+    throw FileError(source, 0, "version",
+                    newest == 1   ? std::string("must be 1")
+                    : newest == 2 ? std::string("must be 1 or 2")
+                                  : "must be 1 to " + std::to_string(newest));
+  return version;
+}
+
 }  // namespace actuate::detail

@@ -31,6 +31,10 @@ Json parseJson(const std::string& text, const std::string& source);
 void checkKeys(const Json& obj, std::initializer_list<const char*> known, const std::string& prefix,
                const std::string& source, const char* unknownProblem = "unknown parameter");
 
+// The "format" and "version" keys every versioned file of the project starts with: the format
+// must be `format`, the version an integer from 1 to `newest`. Returns the version.
+int formatVersion(const Json& doc, const char* format, int newest, const std::string& source);
+
 // Reads obj[key] into `out` when present; a wrong type is an error naming prefix + key.
 template <typename T>
 void take(const Json& obj, const char* key, const std::string& prefix, const std::string& source,

@@ -108,20 +108,7 @@ Project readProject(const fs::path& file) {
                     {"format", "version", "session", "model", "model_sampling", "parameters",
                      "seed", "transform", "annotations", "output"},
                     "", source, "unknown key");
-  std::string format;
-  detail::take(doc, "format", "", source, format);
-  if (format != "actuate-project")
-    throw FileError(source, 0, "format",
-                    format.empty() ? "missing: \"actuate-project\""
-                                   : "is '" + format + "', not \"actuate-project\"");
-  if (!doc.contains("version")) throw FileError(source, 0, "version", "missing");
-  int version = 0;
-  detail::take(doc, "version", "", source, version);
-  if (version > kVersion)
-    throw FileError(source, 0, "version",
-                    "is " + std::to_string(version) + ": newer than this actuate reads (" +
-                        std::to_string(kVersion) + ")");
-  if (version < 1) throw FileError(source, 0, "version", "must be 1 or 2");
+  const int version = detail::formatVersion(doc, "actuate-project", kVersion, source);
   if (version == 1 && doc.contains("transform"))
     throw FileError(source, 0, "transform", "not in a version 1 project (added in version 2)");
   if (version == 1 && doc.contains("annotations"))
