@@ -15,6 +15,7 @@
 #include "SimulatedDrill.h"
 #include "WidgetTestSupport.h"
 #include "model/Error.h"
+#include "tests/MouseDrag.h"
 #include "widgets/TimelineView.h"
 
 namespace actuate {
@@ -301,18 +302,7 @@ TEST_F(TimelineViewTest, WholeSessionCursorMovesRedrawOnlyTheCursor) {
   }
 }
 
-// Sends a drag from x0 to x1 at height y: press, moves every 10 pixels, release.
-void dragAlong(QWidget* w, int x0, int x1, int y) {
-  QTest::mousePress(w, Qt::LeftButton, Qt::NoModifier, QPoint(x0, y));
-  const int step = x1 > x0 ? 10 : -10;
-  for (int x = x0 + step; step > 0 ? x < x1 : x > x1; x += step) {
-    QMouseEvent move(QEvent::MouseMove, QPointF(x, y), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
-    QApplication::sendEvent(w, &move);
-  }
-  QMouseEvent last(QEvent::MouseMove, QPointF(x1, y), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
-  QApplication::sendEvent(w, &last);
-  QTest::mouseRelease(w, Qt::LeftButton, Qt::NoModifier, QPoint(x1, y));
-}
+void dragAlong(QWidget* w, int x0, int x1, int y) { testing::mouseDrag(w, x0, x1, y, 10); }
 
 TEST_F(TimelineViewTest, DraggingTheOnsetMarkEmitsTheTimeWhereItIsLetGo) {
   const TimelineTrial& m = trial();
