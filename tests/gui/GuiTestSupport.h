@@ -30,16 +30,20 @@ inline fs::path workDir() {
   return dir;
 }
 
+// A simulated drill session of `trials` trials (seed 4) in workDir()/name; the caller keeps it
+// (a function-local static) so that it is simulated once per process.
+inline fs::path simulateDrill(int trials, const std::string& name) {
+  SimulatorParams p;
+  p.trials = trials;
+  p.seed = 4;
+  const fs::path f = workDir() / name;
+  writeSimulatedSession(makeDrill(), p, f);
+  return f;
+}
+
 // A 24-trial drill session, simulated once per process.
 inline const fs::path& sessionFolder() {
-  static const fs::path folder = [] {
-    SimulatorParams p;
-    p.trials = 24;
-    p.seed = 4;
-    const fs::path f = workDir() / "drill";
-    writeSimulatedSession(makeDrill(), p, f);
-    return f;
-  }();
+  static const fs::path folder = simulateDrill(24, "drill");
   return folder;
 }
 

@@ -375,14 +375,7 @@ TEST(PlaybackPlayer, TheQtOutputSaysWhyWhenThereIsNoDevice) {
 // --- the window ------------------------------------------------------------------------------
 
 const fs::path& smallSession() {
-  static const fs::path folder = [] {
-    SimulatorParams p;
-    p.trials = 6;
-    p.seed = 4;
-    const fs::path f = workDir() / "drill6";
-    writeSimulatedSession(makeDrill(), p, f);
-    return f;
-  }();
+  static const fs::path folder = simulateDrill(6, "drill6");
   return folder;
 }
 
