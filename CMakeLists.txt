@@ -36,6 +36,27 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 find_package(assimp REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features filters registration)
 find_package(Threads REQUIRED)
+# ROS 1 bags (io/RosBag.cpp): Debian's librosbag-storage-dev. Its catkin config
+# (find_package(rosbag_storage)) drags in ROS 2's ament through pluginlib and runs whichever
+# python3 is first on PATH (it fails under pyenv), so the library and the ROS 1 libraries our
+# code calls directly are found by name instead.
+find_path(ROSBAG_STORAGE_INCLUDE_DIR rosbag/bag.h REQUIRED)
+# rosbag/bag.h includes pluginlib (Debian ships ROS 2's), whose headers sit one folder down.
+set(ROSBAG_INCLUDE_DIRS ${ROSBAG_STORAGE_INCLUDE_DIR})
+foreach(header pluginlib/class_loader.hpp class_loader/class_loader.hpp
+               ament_index_cpp/get_resource.hpp rcpputils/filesystem_helper.hpp rcutils/types.h)
+  string(REGEX REPLACE "/.*" "" package ${header})
+  find_path(ROSBAG_${package}_INCLUDE_DIR ${header} PATH_SUFFIXES ${package} REQUIRED)
+  list(APPEND ROSBAG_INCLUDE_DIRS ${ROSBAG_${package}_INCLUDE_DIR})
+endforeach()
+find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage REQUIRED)
+find_library(ROSBAG_ROSTIME_LIBRARY rostime REQUIRED)
+find_library(ROSBAG_SERIALIZATION_LIBRARY roscpp_serialization REQUIRED)
+find_library(ROSBAG_CPP_COMMON_LIBRARY cpp_common REQUIRED)
+add_library(actuate_rosbag_storage INTERFACE IMPORTED)
+target_include_directories(actuate_rosbag_storage SYSTEM INTERFACE ${ROSBAG_INCLUDE_DIRS})
+target_link_libraries(actuate_rosbag_storage INTERFACE ${ROSBAG_STORAGE_LIBRARY}
+  ${ROSBAG_ROSTIME_LIBRARY} ${ROSBAG_SERIALIZATION_LIBRARY} ${ROSBAG_CPP_COMMON_LIBRARY})
 
 # The project's version and data paths reach the code through one generated header.
 set(ACTUATE_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH

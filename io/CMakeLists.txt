@@ -7,4 +7,4 @@ target_compile_definitions(actuate_io PRIVATE ${ACTUATE_PCL_DEFINITIONS})
 target_link_libraries(actuate_io
   PUBLIC actuate_model
   PRIVATE actuate_warnings nlohmann_json::nlohmann_json PkgConfig::SNDFILE assimp::assimp
-          ${PCL_LIBRARIES})
+          ${PCL_LIBRARIES} actuate_rosbag_storage)

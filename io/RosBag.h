@@ -13,7 +13,17 @@
 #include <string>
 #include <vector>
 
+#include "model/Error.h"
+
 namespace actuate {
+
+// What read() throws when its progress callback returns false. An Error whose text is
+// "cancelled", as the project's other cancellable calls throw, so that callers catching Error
+// and comparing the text keep working; a type of its own so that new callers need not compare.
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("cancelled") {}
+};
 
 // One decoded value of a message: a primitive, a primitive array, or a nested message.
 struct RosValue {

@@ -22,8 +22,10 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # Added to what dpkg-shlibdeps finds: the qsvg icon engine and image plugins (resources/), and
 # Qt Multimedia's audio plugins (without them the workbench finds no output and cannot play).
+# librosbag-storage4d: the ROS 1 bag reader (io/RosBag.cpp), named here as well.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "librosbag-storage4d")
 if(ACTUATE_BUILD_GUI)
-  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libqt5svg5, libqt5multimedia5-plugins")
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", libqt5svg5, libqt5multimedia5-plugins")
 endif()
 # Xvfb and xauth for rendering on machines without a display (actuate-cli render under xvfb-run).
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "xvfb, xauth")

@@ -9,3 +9,6 @@ actuate_add_gtest(test_io_large SOURCES test_session_large.cpp LIBS actuate_io L
 actuate_add_gtest(test_audio_file SOURCES test_audio_file.cpp LIBS actuate_io actuate_sim PkgConfig::SNDFILE)
 # The actuate-touches file and ground_truth.json's simulator section (issue 15).
 actuate_add_gtest(test_touches_file SOURCES test_touches_file.cpp LIBS actuate_io nlohmann_json::nlohmann_json)
+# ROS 1 bags written by tests/data/rosbag_writer.py (Debian's python3-rosbag) through io/RosBag.
+actuate_add_gtest(test_rosbag SOURCES test_rosbag.cpp LIBS actuate_io nlohmann_json::nlohmann_json)
+target_compile_definitions(test_rosbag PRIVATE ACTUATE_PYTHON="/usr/bin/python3")
