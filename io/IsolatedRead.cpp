@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <optional>
 
 #include "model/Error.h"
 
@@ -126,9 +128,53 @@ void ByteReader::read(void* data, std::size_t size) {
   pos_ += size;
 }
 
+namespace {
+
+// One fork; nullopt when the child was presumed stuck (stuckAfter > 0) and killed.
+std::optional<std::string> runIsolatedOnce(
+    const std::string& file, const std::string& library,
+    const std::function<std::string(const ChildProgress&)>& parse,
+    const IsolationOptions& options, double stuckAfter);
+
+#ifdef ACTUATE_ASAN
+// GCC 12's AddressSanitizer allocator has no fork handlers: a child forked while another thread
+// holds one of its locks (the GUI thread allocates all the time) spins on that lock forever. It
+// happened in about 1 fork in 70 with two threads allocating (tests/io/test_isolated_read.cpp),
+// and hung a window test's session load in CI. glibc's malloc locks itself around fork, so other
+// builds do not retry.
+constexpr int kAttempts = 3;
+
+// How long a first attempt may go without a word from the child before it is presumed stuck.
+double stuckSeconds(const std::string& file, const IsolationOptions& options) {
+  if (options.stuckSeconds > 0) return options.stuckSeconds;
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(file, ec);
+  return 20.0 + (ec ? 0.0 : static_cast<double>(bytes) / (1 << 20));
+}
+#else
+constexpr int kAttempts = 1;
+double stuckSeconds(const std::string&, const IsolationOptions&) { return 0; }
+#endif
+
+}  // namespace
+
 std::string runIsolated(const std::string& file, const std::string& library,
                         const std::function<std::string(const ChildProgress&)>& parse,
                         const IsolationOptions& options) {
+  for (int attempt = 1;; ++attempt) {
+    const double stuckAfter = attempt < kAttempts ? stuckSeconds(file, options) : 0;
+    if (std::optional<std::string> result =
+            runIsolatedOnce(file, library, parse, options, stuckAfter))
+      return std::move(*result);
+  }
+}
+
+namespace {
+
+std::optional<std::string> runIsolatedOnce(
+    const std::string& file, const std::string& library,
+    const std::function<std::string(const ChildProgress&)>& parse,
+    const IsolationOptions& options, double stuckAfter) {
   int fds[2];
   if (::pipe(fds) != 0) return parse([](double) {});
   const std::uint64_t memoryLimit =
@@ -150,8 +196,10 @@ std::string runIsolated(const std::string& file, const std::string& library,
   std::string buffer, result, error;
   bool haveResult = false, haveError = false, cancelled = false, timedOut = false;
   double lastFraction = 0;
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::duration<double>(options.timeoutSeconds);
+  const auto started = std::chrono::steady_clock::now();
+  const auto deadline = started + std::chrono::duration<double>(options.timeoutSeconds);
+  const auto stuckDeadline = started + std::chrono::duration<double>(stuckAfter);
+  bool heard = false, stuck = false;
   char chunk[1 << 16];
   for (;;) {
     pollfd p{fd, POLLIN, 0};
@@ -161,6 +209,7 @@ std::string runIsolated(const std::string& file, const std::string& library,
       const ssize_t n = ::read(fd, chunk, sizeof chunk);
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;  // EOF: the child is done (or dead)
+      heard = true;
       buffer.append(chunk, static_cast<std::size_t>(n));
       // Complete frames.
       std::size_t pos = 0;
@@ -187,8 +236,10 @@ std::string runIsolated(const std::string& file, const std::string& library,
       buffer.erase(0, pos);
     }
     if (!cancelled && options.progress && ready == 0 && !options.progress(lastFraction)) cancelled = true;
-    if (std::chrono::steady_clock::now() > deadline) timedOut = true;
-    if (cancelled || timedOut) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now > deadline) timedOut = true;
+    if (stuckAfter > 0 && !heard && now > stuckDeadline) stuck = true;
+    if (cancelled || timedOut || stuck) {
       ::kill(pid, SIGKILL);
       break;
     }
@@ -198,6 +249,7 @@ std::string runIsolated(const std::string& file, const std::string& library,
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (cancelled) throw Error("cancelled");
+  if (stuck && !timedOut) return std::nullopt;  // fork it again
   if (timedOut)
     throw FileError(file, 0, "",
                     library + " did not finish reading the file within " +
@@ -218,5 +270,7 @@ std::string runIsolated(const std::string& file, const std::string& library,
                   library + " stopped reading the file without a result (exit status " +
                       std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
 }
+
+}  // namespace
 
 }  // namespace actuate::detail

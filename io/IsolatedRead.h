@@ -11,7 +11,8 @@
 // The child is fork()ed, runs `parse` (which serialises its result to bytes), writes the bytes
 // into a pipe and _exit()s. fork() copies only the calling thread; the child touches only the
 // parser, malloc (fork-safe in glibc) and the pipe, and the deadline covers the rare lock that
-// another thread held at fork time.
+// another thread held at fork time (sanitizer builds, whose allocator is not fork-safe, also
+// fork again a child that stays silent: IsolationOptions::stuckSeconds).
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -25,6 +26,10 @@ struct IsolationOptions {
   // Address-space limit of the child; 0 picks half of the machine's memory. Not applied in
   // AddressSanitizer builds, whose shadow memory needs terabytes of address space.
   std::uint64_t memoryLimitBytes = 0;
+  // AddressSanitizer builds only (their allocator is not fork-safe): a child that says nothing
+  // for this long is presumed stuck on a lock copied locked, killed and forked again (twice at
+  // most; the last try waits the full timeout). 0 picks 20 s plus 1 s per MiB of the file.
+  double stuckSeconds = 0;
   // Fraction 0..1 as the parser reports it, and again every 100 ms while it reports nothing (so
   // that a cancel is seen); returning false stops the child and throws Error("cancelled").
   std::function<bool(double)> progress;

@@ -195,8 +195,12 @@ TrialPlayer::TrialPlayer(std::unique_ptr<AudioSink> sink, QObject* parent)
     : QObject(parent), timer_(new QTimer(this)) {
   timer_->setInterval(33);  // ~30 Hz: the cursor moves smoothly, the heatmaps keep up
   connect(timer_, &QTimer::timeout, this, &TrialPlayer::poll);
-  sink_ = sink ? std::move(sink) : makeQtAudioSink();
-  reason_ = sink_->unavailableReason();
+  // No sink given: the default output is opened on the first play, not here (see the header).
+  if (sink) {
+    defaultSink_ = false;
+    sink_ = std::move(sink);
+    reason_ = sink_->unavailableReason();
+  }
 }
 
 TrialPlayer::~TrialPlayer() {
@@ -206,17 +210,33 @@ TrialPlayer::~TrialPlayer() {
 
 void TrialPlayer::setSink(std::unique_ptr<AudioSink> sink) {
   stop();
-  sink_ = sink ? std::move(sink) : makeQtAudioSink();
-  setReason(sink_->unavailableReason());
+  defaultSink_ = !sink;
+  sink_ = std::move(sink);
+  setReason(sink_ ? sink_->unavailableReason() : QString());
 }
 
 void TrialPlayer::recheck() {
-  if (state_ == State::Stopped) setReason(sink_->unavailableReason());
+  if (state_ != State::Stopped) return;
+  if (defaultSink_) {
+    // Forget the default output and its failure: the next play opens it afresh.
+    sink_.reset();
+    setReason({});
+    return;
+  }
+  setReason(sink_->unavailableReason());
 }
 
 bool TrialPlayer::play(const AudioSignal& audio, double t0, double t1) {
   stop();
   if (!available()) return false;
+  if (!sink_) {
+    sink_ = makeQtAudioSink();
+    if (const QString why = sink_->unavailableReason(); !why.isEmpty()) {
+      setReason(why);
+      emit failed(why);
+      return false;
+    }
+  }
   const SampleRange r = sampleRangeFor(audio, t0, t1);
   const int rate = outputRate(audio);
   if (r.size() == 0 || rate <= 0) return false;
@@ -256,7 +276,7 @@ void TrialPlayer::resume() {
 void TrialPlayer::stop() {
   timer_->stop();
   if (state_ == State::Stopped) return;
-  sink_->stop();
+  if (sink_) sink_->stop();
   setState(State::Stopped);
 }
 

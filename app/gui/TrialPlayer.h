@@ -87,11 +87,15 @@ class TrialPlayer : public QObject {
   enum class State { Stopped, Playing, Paused };
   Q_ENUM(State)
 
-  // `sink`: null takes the default output device (makeQtAudioSink).
+  // `sink`: null takes the default output device (makeQtAudioSink), opened on the first play():
+  // probing it loads Qt Multimedia's PulseAudio and ALSA plugins, which start threads and may wait
+  // on a sound server, so a window that is never asked to play never touches them. Until then
+  // the player counts as available; a device that is missing says so at the first play.
   explicit TrialPlayer(std::unique_ptr<AudioSink> sink = nullptr, QObject* parent = nullptr);
   ~TrialPlayer() override;
 
-  // Replaces the device side (stops first); emits availabilityChanged.
+  // Replaces the device side (stops first; null: the default output, opened on the next play);
+  // emits availabilityChanged.
   void setSink(std::unique_ptr<AudioSink> sink);
 
   bool available() const { return reason_.isEmpty(); }
@@ -110,7 +114,8 @@ class TrialPlayer : public QObject {
   void resume();
   void stop();
   // Asks the sink again whether it can play (a new session: a device may have appeared, or a
-  // start that failed may work now); emits availabilityChanged when that changes.
+  // start that failed may work now); emits availabilityChanged when that changes. The default
+  // output is not probed: it is dropped, and the next play opens it again.
   void recheck();
 
   // What the ~30 Hz timer does while playing: reads the sink, emits positionChanged, and stops
@@ -128,7 +133,8 @@ class TrialPlayer : public QObject {
   void setState(State s);
   void setReason(const QString& reason);
 
-  std::unique_ptr<AudioSink> sink_;
+  std::unique_ptr<AudioSink> sink_;  // null: the default output, not opened yet
+  bool defaultSink_ = true;
   QTimer* timer_;
   State state_ = State::Stopped;
   QString reason_;

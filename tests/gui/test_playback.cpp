@@ -348,18 +348,25 @@ TEST(PlaybackPlayer, AStartThatFailsOrAnOutputThatDiesMakesThePlayerUnavailable)
 // The real output here: Qt's own answer decides what the player must say.
 TEST(PlaybackPlayer, TheQtOutputSaysWhyWhenThereIsNoDevice) {
   TrialPlayer player;
+  // Not opened yet: a player that was never asked to play has not touched Qt Multimedia.
+  EXPECT_TRUE(player.available());
   const bool noDevice = QAudioDeviceInfo::defaultOutputDevice().isNull();
   std::cout << "Qt Multimedia's default output here: "
             << (noDevice ? "none"
                          : QAudioDeviceInfo::defaultOutputDevice().deviceName().toStdString())
             << "; player: "
-            << (player.available() ? "available" : player.unavailableReason().toStdString())
             << "\n";
-  EXPECT_EQ(player.available(), !noDevice);
   if (noDevice) {
+    QSignalSpy failed(&player, &TrialPlayer::failed);
+    EXPECT_FALSE(player.play(pcm16Signal(8000, 8000), 0, 0.5));
+    EXPECT_FALSE(player.available());
     EXPECT_TRUE(player.unavailableReason().startsWith("No audio output device: "))
         << player.unavailableReason().toStdString();
-    EXPECT_FALSE(player.play(pcm16Signal(8000, 8000), 0, 0.5));
+    ASSERT_EQ(failed.count(), 1);
+    EXPECT_EQ(failed.last().at(0).toString(), player.unavailableReason());
+    // A new session forgets the failure: the next play tries the device again.
+    player.recheck();
+    EXPECT_TRUE(player.available());
   } else {
     // A device Qt lists may still refuse to open (a container's ALSA default): either it plays
     // or the player says why; neither crashes.
@@ -414,13 +421,9 @@ TEST_F(PlaybackWindow, WithoutAnOutputThePlayActionIsDisabledAndSaysWhy) {
   QAction* play = w.playAction();
   ASSERT_NE(play, nullptr);
   EXPECT_EQ(play->shortcut(), QKeySequence(Qt::Key_Space));
-  // The real output: here (Xvfb in a container) Qt finds none.
-  if (QAudioDeviceInfo::defaultOutputDevice().isNull()) {
-    EXPECT_FALSE(play->isEnabled());
-    EXPECT_TRUE(play->toolTip().startsWith("No audio output device: "))
-        << play->toolTip().toStdString();
-  }
-  // And a sink that says so, wherever the test runs.
+  // The real output is opened at the first play only (PlaybackPlayer tests it), so a session
+  // open enables the action; a sink that says it has no device disables it.
+  EXPECT_TRUE(play->isEnabled());
   auto out = std::make_shared<FakeOutput>();
   out->reason = "No audio output device: none in this test";
   w.player()->setSink(fake(out));

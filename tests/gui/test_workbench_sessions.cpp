@@ -16,6 +16,7 @@
 #include <QSignalSpy>
 #include <QStatusBar>
 #include <QTableView>
+#include <QSettings>
 #include <QTest>
 #include <QToolBar>
 #include <QUndoStack>
@@ -477,9 +478,16 @@ TEST_F(Workbench, ASmallWindowKeepsThe3DViewAndTheDocksApart) {
 }
 
 TEST_F(Workbench, TheTrialTableShowsItsLastColumnWhole) {
-  MainWindow fresh;  // the default size
+  {
+    // The default size and dock layout, not what a window an earlier test closed saved.
+    QSettings settings;
+    settings.remove("window/geometry");
+    settings.remove("window/state");
+  }
+  MainWindow fresh;
   fresh.setInteractive(false);
   fresh.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&fresh));
   openAndWait(fresh, sessionFolder());
   QTableView* table = fresh.trialTable();
   const int last = table->model()->columnCount() - 1;

@@ -1,6 +1,6 @@
 actuate_add_gtest(test_io SOURCES test_session_roundtrip.cpp test_session_errors.cpp test_third_party.cpp test_csv_reader.cpp
   test_save_kill.cpp test_hostile_inputs.cpp test_project_file.cpp test_transform_file.cpp
-  test_density_cloud_file.cpp test_annotations_file.cpp LIBS actuate_io nlohmann_json::nlohmann_json PkgConfig::SNDFILE)
+  test_density_cloud_file.cpp test_annotations_file.cpp test_isolated_read.cpp LIBS actuate_io nlohmann_json::nlohmann_json PkgConfig::SNDFILE)
 # tests/data/write_session.py runs under Debian's python, not whatever python3 is first on PATH.
 target_compile_definitions(test_io PRIVATE ACTUATE_PYTHON="/usr/bin/python3")
 # A one-hour session written and read back whole (650 MB of files): slow, a target of its own.
