@@ -9,13 +9,19 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_executable(actuate-cli cli/cli_main.cpp cli/CliCommands.cpp cli/InspectCommand.cpp
   cli/SimulateCommand.cpp cli/DetectCommand.cpp cli/DetectionOptions.cpp cli/RegisterCommand.cpp
   cli/ProcessCommand.cpp cli/EvaluateCommand.cpp cli/RegistrationOptions.cpp cli/Sha256.cpp
-  cli/SuggestCommand.cpp cli/ExploreCommand.cpp cli/SimulationSetup.cpp)
+  cli/SuggestCommand.cpp cli/ExploreCommand.cpp cli/SimulationSetup.cpp
+  cli/BatchCommand.cpp cli/BatchSummary.cpp)
 target_link_libraries(actuate-cli PRIVATE actuate_app_common actuate_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json OpenSSL::Crypto)
 # Rendering (render, process --snapshot) needs the VTK scene library, built with the GUI layers.
 if(ACTUATE_BUILD_GUI)
-  target_sources(actuate-cli PRIVATE cli/RenderCommand.cpp cli/Snapshot.cpp)
-  target_link_libraries(actuate-cli PRIVATE actuate_scene)
+  target_sources(actuate-cli PRIVATE cli/RenderCommand.cpp cli/Snapshot.cpp cli/BatchPlot.cpp)
+  # batch's plots: VTK's 2D charts, rendered offscreen like the snapshots.
+  find_package(VTK 9 REQUIRED COMPONENTS ChartsCore ViewsContext2D RenderingContextOpenGL2)
+  target_link_libraries(actuate-cli PRIVATE actuate_scene VTK::ChartsCore VTK::ViewsContext2D
+    VTK::RenderingContextOpenGL2)
+  vtk_module_autoinit(TARGETS actuate-cli MODULES VTK::ChartsCore VTK::ViewsContext2D
+    VTK::RenderingContextOpenGL2)
   target_compile_definitions(actuate-cli PRIVATE ACTUATE_HAVE_RENDER)
 endif()
 install(TARGETS actuate-cli RUNTIME DESTINATION bin)

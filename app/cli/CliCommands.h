@@ -21,5 +21,6 @@ void addEvaluateCommand(CLI::App& app);
 void addSuggestCommand(CLI::App& app);
 void addExploreCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);  // with the scene library (ACTUATE_BUILD_GUI)
+void addBatchCommand(CLI::App& app);   // many sessions and sweeps (BatchCommand.cpp)
 
 }  // namespace actuate

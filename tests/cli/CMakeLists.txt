@@ -18,3 +18,7 @@ actuate_add_gtest(test_cli_suggest SOURCES CliTestSupport.cpp test_suggest_explo
 # Manual annotations: process and detect --annotations, a project's annotations (issue 17).
 actuate_add_gtest(test_cli_annotations SOURCES CliTestSupport.cpp test_annotations_cli.cpp
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)
+# batch: sessions x sweeps through child process runs, resume, task index, collect, SIGINT
+# (issue 18).
+actuate_add_gtest(test_cli_batch SOURCES CliTestSupport.cpp test_batch.cpp
+  LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)

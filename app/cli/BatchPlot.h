@@ -1,0 +1,21 @@
+#pragma once
+// Line plots of a batch's figures against a swept parameter, as PNG (summary.html shows them).
+// Drawn with VTK's charts offscreen, as snapshots are, so it needs rendering and an X display.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace actuate {
+
+struct PlotSeries {
+  std::string name;        // the legend's entry
+  std::vector<double> x, y;
+};
+
+// One chart, a line with markers per series (sorted by x), written atomically to `png`.
+// Throws Error without a display.
+void renderLinePlot(const std::string& title, const std::string& xLabel, const std::string& yLabel,
+                    std::vector<PlotSeries> series, const std::filesystem::path& png,
+                    int width = 640, int height = 400);
+
+}  // namespace actuate
