@@ -9,7 +9,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_executable(actuate-cli cli/cli_main.cpp cli/CliCommands.cpp cli/InspectCommand.cpp
   cli/SimulateCommand.cpp cli/DetectCommand.cpp cli/DetectionOptions.cpp cli/RegisterCommand.cpp
   cli/ProcessCommand.cpp cli/EvaluateCommand.cpp cli/RegistrationOptions.cpp cli/Sha256.cpp
-  cli/SuggestCommand.cpp cli/ExploreCommand.cpp cli/SimulationSetup.cpp
+  cli/SuggestCommand.cpp cli/ExploreCommand.cpp cli/SimulationSetup.cpp cli/ImportBagCommand.cpp
   cli/BatchCommand.cpp cli/BatchSummary.cpp)
 target_link_libraries(actuate-cli PRIVATE actuate_app_common actuate_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json OpenSSL::Crypto)

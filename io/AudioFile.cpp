@@ -195,6 +195,61 @@ std::string describeNonFiniteSamples(const NonFiniteSamples& found, const std::s
   return w + ": the spectrogram frames holding them carry no evidence (left out of detection)";
 }
 
+namespace {
+
+// libsndfile's virtual I/O over a byte range.
+struct MemoryStream {
+  const std::uint8_t* data;
+  sf_count_t size, pos = 0;
+};
+sf_count_t memLength(void* user) { return static_cast<MemoryStream*>(user)->size; }
+sf_count_t memSeek(sf_count_t offset, int whence, void* user) {
+  auto* m = static_cast<MemoryStream*>(user);
+  const sf_count_t base = whence == SEEK_SET ? 0 : whence == SEEK_CUR ? m->pos : m->size;
+  m->pos = std::clamp<sf_count_t>(base + offset, 0, m->size);
+  return m->pos;
+}
+sf_count_t memRead(void* ptr, sf_count_t count, void* user) {
+  auto* m = static_cast<MemoryStream*>(user);
+  const sf_count_t n = std::max<sf_count_t>(0, std::min(count, m->size - m->pos));
+  std::copy(m->data + m->pos, m->data + m->pos + n, static_cast<std::uint8_t*>(ptr));
+  m->pos += n;
+  return n;
+}
+sf_count_t memWrite(const void*, sf_count_t, void*) { return 0; }
+sf_count_t memTell(void* user) { return static_cast<MemoryStream*>(user)->pos; }
+
+}  // namespace
+
+DecodedAudio decodeAudioBytes(const std::uint8_t* data, std::size_t size,
+                              const std::string& displayName) {
+  MemoryStream stream{data, static_cast<sf_count_t>(size)};
+  SF_VIRTUAL_IO io{memLength, memSeek, memRead, memWrite, memTell};
+  SF_INFO info{};
+  SndFilePtr file(sf_open_virtual(&io, SFM_READ, &info, &stream));
+  if (!file)
+    throw FileError(displayName, 0, "",
+                    std::string("audio that does not decode (") + sf_strerror(nullptr) + ")");
+  if (info.channels < 1 || info.samplerate <= 0)
+    throw FileError(displayName, 0, "", "decoded audio with no channels or no sample rate");
+  DecodedAudio out;
+  out.sampleRate = info.samplerate;
+  out.channels = info.channels;
+  // MPEG streams report no exact length up front: read block by block to the end.
+  std::vector<float> block(static_cast<std::size_t>(kBlockFrames) *
+                           static_cast<std::size_t>(info.channels));
+  for (;;) {
+    const sf_count_t got = sf_readf_float(file.get(), block.data(), kBlockFrames);
+    if (got <= 0) break;
+    out.interleaved.insert(out.interleaved.end(), block.begin(),
+                           block.begin() + got * info.channels);
+  }
+  if (sf_error(file.get()))
+    throw FileError(displayName, 0, "",
+                    std::string("audio decoding failed: ") + sf_strerror(file.get()));
+  return out;
+}
+
 void writeWav(const fs::path& file, const std::vector<float>& interleaved, int channels,
               double sampleRate, const std::string& encoding) {
   const int subtype = subtypeOf(encoding);

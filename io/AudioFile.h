@@ -62,6 +62,18 @@ NonFiniteSamples findNonFiniteSamples(const AudioSignal& signal, std::size_t max
 // the spectrogram frames holding them carry no evidence" (empty when there are none).
 std::string describeNonFiniteSamples(const NonFiniteSamples& found, const std::string& fileName);
 
+// An encoded stream held in memory (an MP3 stream gathered from a bag's audio messages; any
+// format libsndfile reads, MPEG audio from libsndfile 1.1), decoded through libsndfile's virtual
+// I/O: frames x channels floats, interleaved. FileError naming `displayName` when it does not
+// decode.
+struct DecodedAudio {
+  double sampleRate = 0;
+  int channels = 0;
+  std::vector<float> interleaved;
+};
+DecodedAudio decodeAudioBytes(const std::uint8_t* data, std::size_t size,
+                              const std::string& displayName);
+
 // Writes a WAV of `channels` interleaved channels (frames x channels floats). `encoding` is
 // "pcm16", "pcm24" or "float32"; PCM clips to [-1, 1) and rounds to the nearest step, so that
 // reading back gives the sample within half a step (1/65536 for pcm16). The sample rate is rounded

@@ -11,6 +11,7 @@
 #include "CsvReader.h"
 #include "SessionIoDetail.h"
 #include "SessionJson.h"
+#include "SessionReaderDetail.h"
 #include "model/Error.h"
 
 namespace actuate {
@@ -465,6 +466,15 @@ void checkGroundTruth(const GroundTruth& truth, const Session& session, const st
 }
 
 }  // namespace
+
+int detail::parseSessionManifest(const JsonReader& json, const Json& doc, Session& session) {
+  return parseManifest(json, doc, session).audioChannel;
+}
+
+std::vector<Trial> detail::readTrialsCsv(const fs::path& file, const std::string& name,
+                                         const AudioSignal& audio) {
+  return readTrials(file, name, audio);
+}
 
 Session readSession(const fs::path& folder, const SessionReadOptions& options) {
   const auto nameOf = [&](const std::string& relative) {

@@ -29,6 +29,7 @@ int runCli(int argc, char** argv) {
   addEvaluateCommand(app);
   addSuggestCommand(app);
   addExploreCommand(app);
+  addImportBagCommand(app);
   addBatchCommand(app);
 #ifdef ACTUATE_HAVE_RENDER
   addRenderCommand(app);

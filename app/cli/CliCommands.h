@@ -20,6 +20,7 @@ void addProcessCommand(CLI::App& app);
 void addEvaluateCommand(CLI::App& app);
 void addSuggestCommand(CLI::App& app);
 void addExploreCommand(CLI::App& app);
+void addImportBagCommand(CLI::App& app);  // a session from a ROS 1 bag (ImportBagCommand.cpp)
 void addRenderCommand(CLI::App& app);  // with the scene library (ACTUATE_BUILD_GUI)
 void addBatchCommand(CLI::App& app);   // many sessions and sweeps (BatchCommand.cpp)
 

@@ -22,3 +22,7 @@ actuate_add_gtest(test_cli_annotations SOURCES CliTestSupport.cpp test_annotatio
 # (issue 18).
 actuate_add_gtest(test_cli_batch SOURCES CliTestSupport.cpp test_batch.cpp
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)
+# import-bag (issue 18): bags written by tests/data/session_to_bag.py under Debian's python.
+actuate_add_gtest(test_cli_import_bag SOURCES CliTestSupport.cpp test_import_bag_cli.cpp
+  LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)
+target_compile_definitions(test_cli_import_bag PRIVATE ACTUATE_PYTHON="/usr/bin/python3")

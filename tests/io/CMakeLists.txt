@@ -12,3 +12,8 @@ actuate_add_gtest(test_touches_file SOURCES test_touches_file.cpp LIBS actuate_i
 # ROS 1 bags written by tests/data/rosbag_writer.py (Debian's python3-rosbag) through io/RosBag.
 actuate_add_gtest(test_rosbag SOURCES test_rosbag.cpp LIBS actuate_io nlohmann_json::nlohmann_json)
 target_compile_definitions(test_rosbag PRIVATE ACTUATE_PYTHON="/usr/bin/python3")
+# ROS 1 bag import (issue 18): bags written by tests/data/session_to_bag.py and rosbag_writer.py
+# under Debian's python (python3-rosbag); the tests skip without it.
+actuate_add_gtest(test_bag_import SOURCES test_bag_import.cpp
+  LIBS actuate_io actuate_sim nlohmann_json::nlohmann_json)
+target_compile_definitions(test_bag_import PRIVATE ACTUATE_PYTHON="/usr/bin/python3")
