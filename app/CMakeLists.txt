@@ -33,9 +33,10 @@ if(ACTUATE_BUILD_GUI)
   # real window; the executable adds only main().
   add_library(actuate_gui STATIC gui/MainWindow.cpp gui/Document.cpp gui/Commands.cpp
     gui/Application.cpp gui/Feedback.cpp gui/SessionLoader.cpp gui/FileActions.cpp
-    gui/ExportActions.cpp gui/TrialPanel.cpp gui/RegistrationPanel.cpp gui/TrialInspector.cpp gui/AnnotationPanel.cpp gui/TrialPlayer.cpp)
+    gui/ExportActions.cpp gui/TrialPanel.cpp gui/RegistrationPanel.cpp gui/TrialInspector.cpp gui/AnnotationPanel.cpp gui/TrialPlayer.cpp
+    gui/ImportBagDialog.cpp)
   target_link_libraries(actuate_gui PUBLIC actuate_widgets actuate_app_common actuate_resources Qt5::Concurrent
-    PRIVATE Qt5::Multimedia actuate_warnings)
+    PRIVATE Qt5::Multimedia actuate_warnings nlohmann_json::nlohmann_json)
   set_target_properties(actuate_gui PROPERTIES AUTOMOC ON)
   add_executable(actuate gui/gui_main.cpp)
   target_link_libraries(actuate PRIVATE actuate_gui actuate_warnings)

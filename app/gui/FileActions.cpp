@@ -16,6 +16,7 @@
 #include "app/DemoSession.h"
 #include "app/gui/Document.h"
 #include "app/gui/Feedback.h"
+#include "app/gui/ImportBagDialog.h"
 #include "app/gui/SessionLoader.h"
 #include "io/ProjectFile.h"
 #include "model/Error.h"
@@ -63,7 +64,10 @@ FileActions::FileActions(Document* doc, const Feedback* feedback, QObject* paren
 
 FileActions::~FileActions() { shutdown(); }
 
-void FileActions::shutdown() { loader_->shutdown(); }
+void FileActions::shutdown() {
+  if (bagDialog_) bagDialog_->cancel();  // its destructor (with the window's) waits for it
+  loader_->shutdown();
+}
 
 bool FileActions::isLoading() const { return loader_->busy(); }
 
@@ -283,6 +287,23 @@ void FileActions::simulateDialog() {
   const QString folder = QFileDialog::getExistingDirectory(w, "Write the session into (an empty folder)");
   if (folder.isEmpty()) return;
   simulate(tool, trials, static_cast<std::uint64_t>(seed), folder + "/" + tool + "-seed" + QString::number(seed));
+}
+
+ImportBagDialog* FileActions::bagDialog() {
+  if (!bagDialog_) {
+    bagDialog_ = new ImportBagDialog(feedback_->window());
+    connect(bagDialog_, &ImportBagDialog::imported, this, [this](const QString& folder) {
+      feedback_->status("Imported " + bagDialog_->bagFile() + " into " + folder, 15000);
+      openSession(folder);
+    });
+  }
+  return bagDialog_;
+}
+
+void FileActions::importBagDialog() {
+  ImportBagDialog* d = bagDialog();
+  d->open();
+  if (d->bagFile().isEmpty() && !d->busy()) QMetaObject::invokeMethod(d, [d] { d->chooseBagFile(); }, Qt::QueuedConnection);
 }
 
 void FileActions::setRecentMenu(QMenu* menu) {

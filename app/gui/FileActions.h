@@ -1,6 +1,6 @@
 #pragma once
 // The File menu's work: open a session (with its model, or another), a project, a model, the
-// demo; simulate a session; save projects (atomically), autosave and recovery, recent files.
+// demo; simulate a session; import a ROS bag; save projects (atomically), autosave and recovery, recent files.
 // Reading runs on the SessionLoader, off the GUI thread; what was open stays until the new one
 // has been read, and a bad file is a message naming it. Nothing the user did is dropped without
 // asking: opening another session or project asks to save unsaved changes first, and another
@@ -17,6 +17,7 @@ namespace actuate {
 
 class Document;
 class Feedback;
+class ImportBagDialog;
 class SessionLoader;
 struct LoadedSession;
 struct Project;
@@ -58,6 +59,10 @@ class FileActions : public QObject {
   void chooseProject();
   void chooseModel();
   void simulateDialog();
+  // File > Import ROS Bag: the dialog (app/gui/ImportBagDialog.h), made on first use and kept,
+  // so that it offers the last bag's folder again; the session it writes is opened.
+  void importBagDialog();
+  ImportBagDialog* bagDialog();
   // Stops and waits for a running read (the window is closing).
   void shutdown();
 
@@ -79,6 +84,7 @@ class FileActions : public QObject {
   const Feedback* feedback_;
   SessionLoader* loader_;
   QMenu* recentMenu_ = nullptr;
+  ImportBagDialog* bagDialog_ = nullptr;
   std::unique_ptr<Project> pendingProject_;  // applied once its session has been read
   QString projectFile_;
   QString pendingProjectFile_;  // the project being opened (empty: an autosave, or none)

@@ -347,6 +347,8 @@ void MainWindow::buildMenus() {
   QAction* openSession = file->addAction(icon("open-session"), "&Open Session...", files_, &FileActions::chooseSession);
   openSession->setShortcut(QKeySequence::Open);
   file->addAction("Open &Project...", files_, &FileActions::chooseProject);
+  QAction* importBag = file->addAction("Import ROS &Bag...", files_, &FileActions::importBagDialog);
+  connect(files_->loader(), &SessionLoader::busyChanged, importBag, [importBag](bool busy) { importBag->setEnabled(!busy); });
   file->addAction("Open &Demo", this, &MainWindow::openDemo);
   QAction* openModel = file->addAction(icon("open-model"), "Open &Model...", files_, &FileActions::chooseModel);
   QAction* simulate = file->addAction("S&imulate Session...", files_, &FileActions::simulateDialog);

@@ -32,6 +32,17 @@ if(ACTUATE_BUILD_GUI)
   set_tests_properties(gui.playback PROPERTIES LABELS "gui;xvfb" TIMEOUT 600 RUN_SERIAL TRUE
     ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
 
+  # File > Import ROS Bag (issue 18): the dialog on bags written by tests/data/rosbag_writer.py
+  # (Debian's python3-rosbag; the cases skip without it), the import, and the window opening it.
+  add_executable(test_import_bag test_import_bag.cpp)
+  target_link_libraries(test_import_bag PRIVATE actuate_gui GTest::gtest Qt5::Test actuate_warnings
+    nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_import_bag PRIVATE ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work"
+    ACTUATE_PYTHON="/usr/bin/python3" ACTUATE_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+  add_test(NAME gui.import_bag COMMAND test_import_bag)
+  set_tests_properties(gui.import_bag PROPERTIES LABELS "gui;xvfb" TIMEOUT 600 RUN_SERIAL TRUE
+    ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
+
   # Without a display: --version, a clear refusal, and the headless demo (runs its own xvfb-run).
   add_test(NAME gui.no_display COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_no_display.sh
     $<TARGET_FILE:actuate> ${CMAKE_CURRENT_BINARY_DIR}/no-display ${PROJECT_VERSION})
