@@ -15,5 +15,5 @@ target_compile_definitions(test_rosbag PRIVATE ACTUATE_PYTHON="/usr/bin/python3"
 # ROS 1 bag import (issue 18): bags written by tests/data/session_to_bag.py and rosbag_writer.py
 # under Debian's python (python3-rosbag); the tests skip without it.
 actuate_add_gtest(test_bag_import SOURCES test_bag_import.cpp
-  LIBS actuate_io actuate_sim nlohmann_json::nlohmann_json)
+  LIBS actuate_io actuate_sim nlohmann_json::nlohmann_json PkgConfig::SNDFILE)
 target_compile_definitions(test_bag_import PRIVATE ACTUATE_PYTHON="/usr/bin/python3")

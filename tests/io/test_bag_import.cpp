@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <sndfile.h>
 
 #include "SessionTestUtil.h"
 #include "io/BagImport.h"
@@ -207,6 +208,54 @@ TEST(BagImport, RecordTimesWhenHeadersAreMeaningless) {
     EXPECT_NE(what.find("header.stamp"), std::string::npos) << what;
     EXPECT_NE(what.find("time repeats"), std::string::npos) << what;
   }
+}
+
+TEST(BagImport, Mp3PayloadsDecodeThroughLibsndfile) {
+  SKIP_WITHOUT_ROSBAG();
+  const Session direct = readSession(directFolder());
+  const fs::path dir = scratchFolder("_mp3");
+  // The session's audio as an MP3 stream (libsndfile's LAME encoder), cut into AudioData.
+  const fs::path mp3 = dir / "mic.mp3";
+  {
+    SF_INFO info{};
+    info.samplerate = static_cast<int>(direct.audio.sampleRate);
+    info.channels = 1;
+    info.format = SF_FORMAT_MPEG | SF_FORMAT_MPEG_LAYER_III;
+    SNDFILE* f = sf_open(mp3.c_str(), SFM_WRITE, &info);
+    if (!f) GTEST_SKIP() << "this libsndfile writes no MP3: " << sf_strerror(nullptr);
+    ASSERT_EQ(sf_write_float(f, direct.audio.samples.data(),
+                             static_cast<sf_count_t>(direct.audio.samples.size())),
+              static_cast<sf_count_t>(direct.audio.samples.size()));
+    sf_close(f);
+  }
+  runPython("session_to_bag.py", q(directFolder()) + " " + q(dir / "robot.bag") + " " +
+                                     q(dir / "robot.map.json") + " --audio mp3 --mp3 " + q(mp3));
+  const RosBag bag(dir / "robot.bag");
+  const Session s = importBag(bag, readBagMap(dir / "robot.map.json"));
+  EXPECT_EQ(s.audio.sampleRate, direct.audio.sampleRate);
+  EXPECT_EQ(s.audio.encoding, "float32");
+  // Lossy: the length within an MP3 frame's padding (2 x 1152 samples), and the waveform where it
+  // was (the best lag within 3000 samples is 0 and the correlation there high).
+  const auto& x = direct.audio.samples;
+  const auto& y = s.audio.samples;
+  EXPECT_LT(std::abs(static_cast<long>(y.size()) - static_cast<long>(x.size())), 2 * 1152 + 1200);
+  const std::size_t n = std::min(x.size(), y.size()) - 4000;
+  double best = -1;
+  int bestLag = 0;
+  for (int lag = -3000; lag <= 3000; lag += 1) {
+    double xy = 0, xx = 0, yy = 0;
+    for (std::size_t i = 4000; i < n; i += 7) {
+      const double a = x[i], b = y[static_cast<std::size_t>(static_cast<long>(i) + lag)];
+      xy += a * b, xx += a * a, yy += b * b;
+    }
+    const double c = xy / std::sqrt(xx * yy);
+    if (c > best) best = c, bestLag = lag;
+  }
+  std::printf("[ figures  ] mp3 through the bag: correlation %.4f at lag %d samples\n", best, bestLag);
+  // Measured: 0.854 at lag 0 (libsndfile's decoder drops the encoder's delay; the session's
+  // audio is mostly low-level background noise, which MP3 codes coarsely).
+  EXPECT_GT(best, 0.75);
+  EXPECT_LE(std::abs(bestLag), 2);
 }
 
 // ---------------------------------------------------------------------------------------------
