@@ -96,13 +96,25 @@ bool isType(const BagTopicInfo& t, const std::vector<std::string>& hints) {
   return false;
 }
 
+// A row of labelled fields as one widget, to show or hide together.
+QWidget* labelled(std::initializer_list<std::pair<const char*, QWidget*>> fields) {
+  auto* box = new QWidget;
+  auto* row = new QHBoxLayout(box);
+  row->setContentsMargins(0, 0, 0, 0);
+  for (const auto& [label, w] : fields) {
+    row->addWidget(new QLabel(label));
+    row->addWidget(w, 1);
+  }
+  return box;
+}
+
 }  // namespace
 
 ImportBagDialog::ImportBagDialog(QWidget* parent) : QDialog(parent), pool_(new QThreadPool(this)) {
   pool_->setMaxThreadCount(1);
   setWindowTitle("Import ROS Bag");
   buildForm();
-  resize(1180, 860);
+  resize(1180, 960);
 }
 
 ImportBagDialog::~ImportBagDialog() {
@@ -133,7 +145,8 @@ void ImportBagDialog::buildForm() {
   topicTable_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   topicTable_->setSelectionBehavior(QAbstractItemView::SelectRows);
   topicTable_->verticalHeader()->setVisible(false);
-  topicTable_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  topicTable_->verticalHeader()->setDefaultSectionSize(fontMetrics().height() + 8);
+  topicTable_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   topicTable_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::Stretch);
   split->addWidget(topicTable_);
 
@@ -154,6 +167,7 @@ void ImportBagDialog::buildForm() {
   split->addWidget(tabs_);
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 3);
+  split->setSizes({250, 640});  // a typical bag's topics whole, and the form
   top->addWidget(split, 1);
 
   // The session: the manifest's part of the map.
@@ -202,12 +216,9 @@ void ImportBagDialog::buildForm() {
   allField_ = editableCombo(this);
   allNameField_ = editableCombo(this);
   modeRow->addWidget(tactileMode_);
-  modeRow->addWidget(new QLabel("Topic:"));
-  modeRow->addWidget(allTopic_, 1);
-  modeRow->addWidget(new QLabel("Field:"));
-  modeRow->addWidget(allField_);
-  modeRow->addWidget(new QLabel("Name field:"));
-  modeRow->addWidget(allNameField_);
+  QWidget* allBox = labelled({{"Topic:", allTopic_}, {"Field:", allField_}, {"Name field:", allNameField_}});
+  modeRow->addWidget(allBox, 1);
+  modeRow->addStretch(0);
   tv->addLayout(modeRow);
   auto* poseRow = new QHBoxLayout;
   poseMode_ = new QComboBox;
@@ -216,10 +227,8 @@ void ImportBagDialog::buildForm() {
   baseFrame_ = new QLineEdit;
   baseFrame_->setPlaceholderText("base_link");
   poseRow->addWidget(poseMode_);
-  poseRow->addWidget(new QLabel("tf topic:"));
-  poseRow->addWidget(tfTopic_, 1);
-  poseRow->addWidget(new QLabel("Base frame:"));
-  poseRow->addWidget(baseFrame_, 1);
+  QWidget* tfBox = labelled({{"tf topic:", tfTopic_}, {"Base frame:", baseFrame_}});
+  poseRow->addWidget(tfBox, 1);
   tv->addLayout(poseRow);
   arrays_ = new QTableWidget(0, ColumnCount);
   arrays_->setHorizontalHeaderLabels(
@@ -265,12 +274,10 @@ void ImportBagDialog::buildForm() {
   trialsCsv_ = new QLineEdit;
   trialsCsv_->setPlaceholderText("trials.csv (beside the bag)");
   trialRow->addWidget(trialsMode_);
-  trialRow->addWidget(new QLabel("Topic:"));
-  trialRow->addWidget(trialsTopic_, 1);
-  trialRow->addWidget(new QLabel("Field:"));
-  trialRow->addWidget(trialsField_);
-  trialRow->addWidget(new QLabel("CSV:"));
-  trialRow->addWidget(trialsCsv_, 1);
+  QWidget* markerBox = labelled({{"Topic:", trialsTopic_}, {"Field:", trialsField_}});
+  QWidget* csvBox = labelled({{"File:", trialsCsv_}});
+  trialRow->addWidget(markerBox, 1);
+  trialRow->addWidget(csvBox, 1);
   trv->addLayout(trialRow);
   auto* timeRow = new QHBoxLayout;
   stamp_ = new QComboBox;
@@ -312,6 +319,7 @@ void ImportBagDialog::buildForm() {
   progress_->setRange(0, 100);
   progress_->setVisible(false);
   bottom->addWidget(progress_, 1);
+  bottom->addStretch(0);
   import_ = new QPushButton("Import");
   import_->setDefault(true);
   import_->setEnabled(false);
@@ -327,24 +335,19 @@ void ImportBagDialog::buildForm() {
           [this](const QString& t) { refillFields(allField_, t, true), refillFields(allNameField_, t, false); });
   connect(trialsTopic_, &QComboBox::currentTextChanged, this,
           [this](const QString& t) { refillFields(trialsField_, t, false); });
-  auto modes = [this] {
+  // Only what the chosen sources use is shown (the map keeps one form of each section).
+  auto modes = [this, allBox, tfBox, markerBox, csvBox] {
     const bool perArray = tactileMode_->currentIndex() == 0;
     const bool tf = poseMode_->currentIndex() == 0;
     const bool markers = trialsMode_->currentIndex() == 0;
-    allTopic_->setEnabled(!perArray);
-    allField_->setEnabled(!perArray);
-    allNameField_->setEnabled(!perArray);
-    tfTopic_->setEnabled(tf);
-    baseFrame_->setEnabled(tf);
-    trialsTopic_->setEnabled(markers);
-    trialsField_->setEnabled(markers);
-    trialsCsv_->setEnabled(!markers);
-    for (int r = 0; r < arrays_->rowCount(); ++r) {
-      for (int c : {Topic, Field})
-        if (auto* w = arrays_->cellWidget(r, c)) w->setEnabled(perArray);
-      if (auto* w = arrays_->cellWidget(r, Frame)) w->setEnabled(tf);
-      if (auto* w = arrays_->cellWidget(r, PoseTopic)) w->setEnabled(!tf);
-    }
+    allBox->setVisible(!perArray);
+    tfBox->setVisible(tf);
+    markerBox->setVisible(markers);
+    csvBox->setVisible(!markers);
+    arrays_->setColumnHidden(Topic, !perArray);
+    arrays_->setColumnHidden(Field, !perArray);
+    arrays_->setColumnHidden(Frame, !tf);
+    arrays_->setColumnHidden(PoseTopic, tf);
   };
   for (QComboBox* c : {tactileMode_, poseMode_, trialsMode_})
     connect(c, QOverload<int>::of(&QComboBox::currentIndexChanged), this, modes);
@@ -561,10 +564,6 @@ void ImportBagDialog::addArrayRow(const QString& name, int rows, int cols, doubl
   arrays_->setCellWidget(r, Field, field);
   arrays_->setCellWidget(r, Frame, frame);
   arrays_->setCellWidget(r, PoseTopic, pose);
-  topic->setEnabled(tactileMode_->currentIndex() == 0);
-  field->setEnabled(tactileMode_->currentIndex() == 0);
-  frame->setEnabled(poseMode_->currentIndex() == 0);
-  pose->setEnabled(poseMode_->currentIndex() == 1);
 }
 
 void ImportBagDialog::paperArrays() {

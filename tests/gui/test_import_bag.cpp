@@ -414,6 +414,25 @@ TEST_F(ImportBag, ABagThatWillNotOpenIsSaidInTheDialog) {
   EXPECT_TRUE(d.problem().isEmpty());
 }
 
+// docs/images/import-bag.png: not a check, run by hand (--gtest_also_run_disabled_tests
+// --gtest_filter=*Screenshot*, ACTUATE_SCREENSHOT=FILE) under xvfb-run.
+TEST_F(ImportBag, DISABLED_ScreenshotForTheDocs) {
+  SKIP_WITHOUT_ROSBAG();
+  const char* file = std::getenv("ACTUATE_SCREENSHOT");
+  ASSERT_NE(file, nullptr) << "set ACTUATE_SCREENSHOT to the PNG to write";
+  const fs::path bag = workDir() / "lab" / "drill-2024-04-05.bag";
+  fs::create_directories(bag.parent_path());
+  fs::copy_file(bagA(), bag, fs::copy_options::overwrite_existing);
+  ImportBagDialog d;
+  d.resize(1180, 960);
+  d.show();
+  openBag(d, bag);
+  fillPlaceholders(d, "drill");
+  d.setOutputFolder("/data/sessions/drill-2024-04-05");
+  waitFor([] { return false; }, 500);
+  ASSERT_TRUE(d.grab().save(file));
+}
+
 }  // namespace
 }  // namespace actuate
 
