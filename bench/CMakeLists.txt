@@ -51,3 +51,12 @@ target_link_libraries(eval_transients PRIVATE actuate_sim actuate_io actuate_war
 # bench_explore: the closed loop of issue 15 (suggested touches against random ones).
 add_executable(bench_explore bench_explore.cpp)
 target_link_libraries(bench_explore PRIVATE actuate_sim actuate_warnings)
+
+# bench_memory: peak RSS of detection and of `actuate-cli process` on a one-hour session against
+# the data it holds (issue 18).
+add_executable(bench_memory bench_memory.cpp)
+target_link_libraries(bench_memory PRIVATE actuate_io actuate_sim benchmark::benchmark actuate_warnings)
+target_compile_definitions(bench_memory PRIVATE
+  ACTUATE_BENCH_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work"
+  ACTUATE_CLI="$<TARGET_FILE:actuate-cli>")
+add_dependencies(bench_memory actuate-cli)

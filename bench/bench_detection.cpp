@@ -1,6 +1,8 @@
 // Spectrogram and detection on one hour of 44.1 kHz audio (ACTUATE_BENCH_HOURS to change).
 //  - BM_FftFloor: the FFTs alone (frames copied in, no window, no bands): the floor to compare with.
 //  - BM_Spectrogram/<backend>/<threads>: the full spectrogram, FFTW or OpenCV's cv::dft.
+//  - BM_FftFloorDetectionFrames, BM_SpectrogramDetectionFrames/<threads>: the same over the frames
+//    the detection computes (each trial's audio background window and actuation stage, issue 18).
 //  - BM_FullDetection: spectrogram, backgrounds, sorted deviations, thresholds, clouds.
 //  - BM_ThresholdChange: re-detection after changing sigma, k and n (precomputation reused).
 #include <benchmark/benchmark.h>
@@ -77,6 +79,61 @@ void BM_Spectrogram(benchmark::State& state) {
 BENCHMARK(BM_Spectrogram)
     ->Args({0, 1})->Args({1, 1})->Args({0, 2})->Args({1, 2})
     ->ArgNames({"opencv", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The frames the detector computes with the default parameters.
+const std::vector<FrameRange>& detectionRanges() {
+  static const std::vector<FrameRange> ranges = [] {
+    const Session& s = longSession();
+    const DetectionParams p;
+    EventDetector d(s);
+    return d.detectionFrames(spectrogramShape(s.audio.samples.size(), s.audio.sampleRate, p.spectrogram),
+                             p.audio);
+  }();
+  return ranges;
+}
+
+std::size_t framesIn(const std::vector<FrameRange>& ranges) {
+  std::size_t n = 0;
+  for (const auto& r : ranges) n += r.second - r.first;  // disjoint: trials 7 s apart
+  return n;
+}
+
+void BM_FftFloorDetectionFrames(benchmark::State& state) {
+  const auto& x = longSession().audio.samples;
+  const int L = 1173, H = 587, N = 1200;
+  float* in = fftwf_alloc_real(N);
+  fftwf_complex* out = fftwf_alloc_complex(N / 2 + 1);
+  fftwf_plan plan = fftwf_plan_dft_r2c_1d(N, in, out, FFTW_ESTIMATE);
+  for (auto _ : state) {
+    for (const auto& [b, e] : detectionRanges())
+      for (std::size_t f = b; f < e; ++f) {
+        std::copy(x.data() + f * H, x.data() + f * H + L, in);
+        std::fill(in + L, in + N, 0.0f);
+        fftwf_execute(plan);
+        benchmark::DoNotOptimize(out[1][0]);
+      }
+  }
+  fftwf_destroy_plan(plan);
+  fftwf_free(in);
+  fftwf_free(out);
+  state.counters["frames"] = static_cast<double>(framesIn(detectionRanges()));
+}
+BENCHMARK(BM_FftFloorDetectionFrames)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SpectrogramDetectionFrames(benchmark::State& state) {
+  const Session& s = longSession();
+  SpectrogramParams p;
+  p.threads = static_cast<int>(state.range(0));
+  std::size_t computed = 0;
+  for (auto _ : state) {
+    Spectrogram sp = computeSpectrogram(s.audio.samples, s.audio.sampleRate, p, detectionRanges());
+    computed = sp.computedFrames();
+    benchmark::DoNotOptimize(sp.db.data());
+  }
+  state.counters["frames"] = static_cast<double>(computed);
+  state.counters["MB"] = computed * 256 * 4 / 1e6;
+}
+BENCHMARK(BM_SpectrogramDetectionFrames)->Arg(1)->Arg(2)->ArgNames({"threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FullDetection(benchmark::State& state) {
   const Session& s = longSession();

@@ -163,8 +163,9 @@ struct EventDetector::Cache {
   // Tactile: per trial and array, the localization stage's samples.
   struct TactileTable {
     std::size_t firstSample = 0, samples = 0;
-    std::vector<float> dev;     // samples x cells, in sample order
-    std::vector<float> sorted;  // samples x cells, each row descending
+    // samples x cells, each row descending. The unsorted deviations are not kept (they would
+    // double the table): a touch's confirming run recomputes its n rows (the same arithmetic).
+    std::vector<float> sorted;
     std::vector<float> atActuation;  // cells' deviations at actuate_start (empty if no sample)
     double actuationSampleTime = 0;
     bool shortBackground = false;
@@ -177,11 +178,29 @@ struct EventDetector::Cache {
   Counters counters;
 };
 
-EventDetector::EventDetector(const Session& session)
-    : session_(session), cache_(std::make_unique<Cache>()) {}
+EventDetector::EventDetector(const Session& session) : EventDetector(session, EventDetectorOptions{}) {}
+EventDetector::EventDetector(const Session& session, EventDetectorOptions options)
+    : session_(session), options_(options), cache_(std::make_unique<Cache>()) {}
 EventDetector::~EventDetector() = default;
 
 const Spectrogram& EventDetector::spectrogram() const { return cache_->spectrogram; }
+
+std::vector<FrameRange> EventDetector::detectionFrames(const Spectrogram& S,
+                                                       const ChannelDetectorParams& audio) const {
+  std::vector<FrameRange> ranges;
+  if (options_.wholeSpectrogram) return {{0, S.frames}};
+  ranges.reserve(session_.trials.size());
+  // Exactly the frames prepare() reads: [b0, b1) for the background, [b1, s1) searched. No
+  // rule looks past them: the paper's n consecutive frames and the transient rule's window of
+  // m both run over the stage's frames only.
+  for (const Trial& t : session_.trials) {
+    const std::size_t b0 = S.frameAtOrAfter(std::max(0.0, t.actuateStart - audio.backgroundSeconds));
+    const std::size_t b1 = S.frameAtOrAfter(t.actuateStart);
+    const std::size_t s1 = S.frameAtOrAfter(t.actuateEnd);
+    ranges.emplace_back(std::min(b0, b1), std::max(b1, s1));
+  }
+  return ranges;
+}
 EventDetector::Timings EventDetector::lastTimings() const { return cache_->timings; }
 EventDetector::Counters EventDetector::counters() const { return cache_->counters; }
 
@@ -193,66 +212,100 @@ void EventDetector::prepare(const DetectionParams& params,
   const bool needAudio = needSpectrogram || !c.audioBackground ||
                          !c.audioBackground->sameBackground(params.audio);
   const bool needTactile = !c.tactileBackground || !c.tactileBackground->sameBackground(params.tactile);
-  // Progress shares: the spectrogram dominates when it has to be computed.
-  const double specShare = needSpectrogram ? 0.8 : 0.0;
+  // Progress shares: the whole spectrogram dominates when it has to be computed; otherwise the
+  // audio tables do (they compute their frames).
+  const double specShare = needSpectrogram && options_.wholeSpectrogram ? 0.8 : 0.0;
   auto report = [&](double f) { return !progress || progress(f); };
+  const std::vector<float>& samples = session_.audio.samples;
+  const double rate = session_.audio.sampleRate;
 
   if (needSpectrogram) {
     const auto t0 = Clock::now();
     c.spectrogramParams.reset();
-    c.spectrogram = computeSpectrogram(session_.audio.samples, session_.audio.sampleRate,
-                                       params.spectrogram,
-                                       [&](double f) { return report(f * specShare); });
+    c.spectrogram = Spectrogram{};  // the old one's memory goes before the new one's comes
+    // Ranged: no frame yet (the audio tables compute theirs below), only the geometry and the
+    // flags of the frames that hold non-finite samples.
+    c.spectrogram =
+        options_.wholeSpectrogram
+            ? computeSpectrogram(samples, rate, params.spectrogram,
+                                 [&](double f) { return report(f * specShare); })
+            : computeSpectrogram(samples, rate, params.spectrogram, std::vector<FrameRange>{});
+    if (options_.wholeSpectrogram) c.counters.spectrogramFrames += c.spectrogram.frames;
     c.spectrogramParams = params.spectrogram;
     ++c.counters.spectrograms;
     c.timings.spectrogramSeconds = secondsSince(t0);
   }
   const auto t1 = Clock::now();
-  const Spectrogram& S = c.spectrogram;
+  Spectrogram& S = c.spectrogram;
   const int bins = S.bins;
   const std::size_t nTrials = session_.trials.size();
 
   if (needAudio) {
     c.audioBackground.reset();
     c.audio.assign(nTrials, {});
-    for (std::size_t ti = 0; ti < nTrials; ++ti) {
-      const Trial& t = session_.trials[ti];
-      Cache::AudioTable& tab = c.audio[ti];
-      const double bgStart = t.actuateStart - params.audio.backgroundSeconds;
-      const std::size_t b0 = S.frameAtOrAfter(std::max(0.0, bgStart));
-      const std::size_t b1 = S.frameAtOrAfter(t.actuateStart);
-      const std::size_t s1 = S.frameAtOrAfter(t.actuateEnd);
-      // Frames without evidence (non-finite samples) are neither background nor searched.
-      const auto lost = [&](std::size_t f) { return S.noEvidence[f] != 0; };
-      for (std::size_t f = b0; f < b1; ++f) tab.lostBackground += lost(f) ? 1 : 0;
-      for (std::size_t f = b1; f < s1; ++f) tab.lostStage += lost(f) ? 1 : 0;
-      // Short: the window lost more than a hop to the recording's start or to frames without
-      // evidence (or has no frames).
-      const double expected = params.audio.backgroundSeconds * S.sampleRate / S.hop;
-      const std::size_t usable = b1 - b0 - tab.lostBackground;
-      tab.shortBackground = bgStart < 0 || double(usable) + 1.0 < expected;
-      tab.firstFrame = b1;
-      tab.stageFrames = s1 - b1;
-      tab.noBackground = usable == 0;
-      if (usable == 0) continue;  // no background at all: nothing can be detected
-      const ChannelBackground bg = makeBackground(
-          b0, b1, bins, params.audio.stdFloor, [&](std::size_t r) { return S.frame(r); }, lost);
-      tab.frames = s1 > b1 ? s1 - b1 : 0;
-      tab.sorted.resize(tab.frames * static_cast<std::size_t>(bins));
-      tab.evidence.reserve(tab.frames - tab.lostStage);
-      for (std::size_t f = 0; f < tab.frames; ++f) {
-        float* row = tab.sorted.data() + f * static_cast<std::size_t>(bins);
-        if (lost(b1 + f)) {  // no deviation at all, and no NaN for the sort
-          std::fill(row, row + bins, -std::numeric_limits<float>::infinity());
-          continue;
-        }
-        tab.evidence.push_back(f);
-        deviations(S.frame(b1 + f), bg, bins, params.audio.twoSided, row);
-        std::sort(row, row + bins, std::greater<float>());
+    // The frames each trial reads are computed a batch of trials at a time (all threads on a
+    // batch), turned into the trial's sorted table and dropped: the tables are all the
+    // thresholds need, so the spectrogram's frames are never all held at once (issue 18). A
+    // background change computes them again; a threshold change or annotations do not.
+    const std::vector<FrameRange> ranges = detectionFrames(S, params.audio);
+    constexpr std::size_t kTrialsPerBatch = 32;
+    for (std::size_t batch = 0; batch < nTrials; batch += kTrialsPerBatch) {
+      const std::size_t batchEnd = std::min(nTrials, batch + kTrialsPerBatch);
+      Spectrogram computed;
+      if (!options_.wholeSpectrogram) {
+        const auto tf = Clock::now();
+        computed = computeSpectrogram(
+            samples, rate, params.spectrogram,
+            std::vector<FrameRange>(ranges.begin() + static_cast<std::ptrdiff_t>(batch),
+                                    ranges.begin() + static_cast<std::ptrdiff_t>(batchEnd)),
+            {}, false);
+        // A computed frame's flag is the whole story (a power overflow too).
+        for (const FrameSpan& sp : computed.spans)
+          for (std::size_t f = sp.begin; f < sp.end; ++f) S.noEvidence[f] = computed.noEvidence[f];
+        c.counters.spectrogramFrames += computed.computedFrames();
+        c.timings.spectrogramSeconds += secondsSince(tf);
       }
-      if (ti % 16 == 0 && !report(specShare + (1 - specShare) * 0.5 * ti / nTrials))
-        throw Error("cancelled");
+      const Spectrogram& F = options_.wholeSpectrogram ? S : computed;
+      for (std::size_t ti = batch; ti < batchEnd; ++ti) {
+        const Trial& t = session_.trials[ti];
+        Cache::AudioTable& tab = c.audio[ti];
+        const double bgStart = t.actuateStart - params.audio.backgroundSeconds;
+        const std::size_t b0 = S.frameAtOrAfter(std::max(0.0, bgStart));
+        const std::size_t b1 = S.frameAtOrAfter(t.actuateStart);
+        const std::size_t s1 = S.frameAtOrAfter(t.actuateEnd);
+        // Frames without evidence (non-finite samples) are neither background nor searched.
+        const auto lost = [&](std::size_t f) { return S.noEvidence[f] != 0; };
+        for (std::size_t f = b0; f < b1; ++f) tab.lostBackground += lost(f) ? 1 : 0;
+        for (std::size_t f = b1; f < s1; ++f) tab.lostStage += lost(f) ? 1 : 0;
+        // Short: the window lost more than a hop to the recording's start or to frames without
+        // evidence (or has no frames).
+        const double expected = params.audio.backgroundSeconds * S.sampleRate / S.hop;
+        const std::size_t usable = b1 - b0 - tab.lostBackground;
+        tab.shortBackground = bgStart < 0 || double(usable) + 1.0 < expected;
+        tab.firstFrame = b1;
+        tab.stageFrames = s1 - b1;
+        tab.noBackground = usable == 0;
+        if (usable == 0) continue;  // no background at all: nothing can be detected
+        const ChannelBackground bg = makeBackground(
+            b0, b1, bins, params.audio.stdFloor, [&](std::size_t r) { return F.frame(r); }, lost);
+        tab.frames = s1 > b1 ? s1 - b1 : 0;
+        tab.sorted.resize(tab.frames * static_cast<std::size_t>(bins));
+        tab.evidence.reserve(tab.frames - tab.lostStage);
+        for (std::size_t f = 0; f < tab.frames; ++f) {
+          float* row = tab.sorted.data() + f * static_cast<std::size_t>(bins);
+          if (lost(b1 + f)) {  // no deviation at all, and no NaN for the sort
+            std::fill(row, row + bins, -std::numeric_limits<float>::infinity());
+            continue;
+          }
+          tab.evidence.push_back(f);
+          deviations(F.frame(b1 + f), bg, bins, params.audio.twoSided, row);
+          std::sort(row, row + bins, std::greater<float>());
+        }
+      }
+      if (!report(specShare + (1 - specShare) * 0.5 * batchEnd / nTrials)) throw Error("cancelled");
     }
+    S.noEvidenceFrames = 0;
+    for (std::uint8_t flag : S.noEvidence) S.noEvidenceFrames += flag;
     c.audioBackground = params.audio;
     ++c.counters.audioTables;
   }
@@ -286,13 +339,10 @@ void EventDetector::prepare(const DetectionParams& params,
         tab.background = makeBackground(b0, b1, cells, params.tactile.stdFloor, row);
         const ChannelBackground& bg = tab.background;
         tab.samples = s1 > b1 ? s1 - b1 : 0;
-        tab.dev.resize(tab.samples * static_cast<std::size_t>(cells));
-        tab.sorted.resize(tab.dev.size());
+        tab.sorted.resize(tab.samples * static_cast<std::size_t>(cells));
         for (std::size_t s = 0; s < tab.samples; ++s) {
-          float* dv = tab.dev.data() + s * static_cast<std::size_t>(cells);
-          deviations(row(b1 + s), bg, cells, params.tactile.twoSided, dv);
           float* srt = tab.sorted.data() + s * static_cast<std::size_t>(cells);
-          std::copy(dv, dv + cells, srt);
+          deviations(row(b1 + s), bg, cells, params.tactile.twoSided, srt);
           std::sort(srt, srt + cells, std::greater<float>());
         }
         if (actIndex < D.times.size()) {
@@ -536,9 +586,17 @@ DetectionResult EventDetector::detect(const DetectionParams& params, const Annot
       if (!trun) continue;
       touch.touched = true;
       touch.time = session_.tactile.times[tab.firstSample + *trun];
-      // Cells that deviate during the confirming run, weighted by their largest deviation.
-      locateTouch(session_, a, tab.dev.data() + *trun * ucells,
-                  static_cast<std::size_t>(std::max(1, params.tactile.n)), sigmaT, touch);
+      // Cells that deviate during the confirming run, weighted by their largest deviation: the
+      // run's deviations recomputed as prepare() computed them (the table keeps them sorted).
+      const auto runRows = static_cast<std::size_t>(std::max(1, params.tactile.n));
+      std::vector<float> dev(runRows * ucells);
+      const int offset = session_.columnOffset(static_cast<int>(a));
+      for (std::size_t s = 0; s < runRows; ++s)
+        deviations(session_.tactile.values.data() +
+                       (tab.firstSample + *trun + s) * static_cast<std::size_t>(session_.tactile.totalCells) +
+                       offset,
+                   tab.background, cells, params.tactile.twoSided, dev.data() + s * ucells);
+      locateTouch(session_, a, dev.data(), runRows, sigmaT, touch);
     }
 
     // The detector's own verdicts, kept whatever the annotations say.

@@ -195,10 +195,21 @@ struct DetectionResult {
   AnnotationCounts annotationCounts;
 };
 
+// How the detector computes its spectrogram.
+struct EventDetectorOptions {
+  // false (the default): only the frames the detection reads, each trial's audio background
+  // window and actuation stage, computed a batch of trials at a time and dropped once their
+  // sorted tables are built (issue 18: none of an hour's 277 MB is held). true: every frame of
+  // the recording, computed once and kept, as before; the detection is identical either way
+  // (tests/detect/test_spectrogram_ranges.cpp), this is the reference it is checked against.
+  bool wholeSpectrogram = false;
+};
+
 class EventDetector {
  public:
   // Keeps a reference: the session must outlive the detector.
   explicit EventDetector(const Session& session);
+  EventDetector(const Session& session, EventDetectorOptions options);
   ~EventDetector();
   EventDetector(const EventDetector&) = delete;
   EventDetector& operator=(const EventDetector&) = delete;
@@ -226,21 +237,34 @@ class EventDetector {
   std::vector<std::uint32_t> tactileCounts(std::size_t trial, std::size_t array,
                                            const DetectionParams& params) const;
 
+  // The detector's spectrogram: its geometry and every frame's noEvidence flag; its frames are
+  // computed when read (Spectrogram::frame, forEachFrame), or all held with wholeSpectrogram.
   const Spectrogram& spectrogram() const;
+  // The frames the detection reads with these background parameters: per trial, from the first
+  // frame of its audio background window to the end of its actuation stage.
+  std::vector<FrameRange> detectionFrames(const Spectrogram& shape,
+                                          const ChannelDetectorParams& audio) const;
   // Times spent in the last prepare(), for reports and benchmarks.
   struct Timings {
     double spectrogramSeconds = 0, backgroundSeconds = 0;
   };
   Timings lastTimings() const;
   // How often each precomputation has run (to check what a parameter change invalidates).
+  // spectrograms: how often new spectrogram parameters were taken up. spectrogramFrames:
+  // frames transformed in all. The detector keeps the audio tables, not the frames they came
+  // from (issue 18: a one-hour session's stages would hold 99 MB besides the tables' 77 MB), so
+  // a background change (audioTables) transforms its trials' frames again; a threshold change
+  // or annotations transform nothing.
   struct Counters {
     int spectrograms = 0, audioTables = 0, tactileTables = 0;
+    std::size_t spectrogramFrames = 0;
   };
   Counters counters() const;
 
  private:
   struct Cache;
   const Session& session_;
+  EventDetectorOptions options_;
   std::unique_ptr<Cache> cache_;
 };
 

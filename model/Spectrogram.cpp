@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <list>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <thread>
@@ -115,70 +118,71 @@ class FftwTransformer : public FrameTransformer {
   fftwf_plan plan_ = nullptr;
 };
 
-void computeRange(const std::vector<float>& samples, const Layout& L, FftBackend backend,
-                  std::size_t begin, std::size_t end, float* db, std::uint8_t* noEvidence,
-                  std::atomic<std::size_t>& done, const std::atomic<bool>& cancelled) {
-  constexpr int kBatch = 128;
-  std::unique_ptr<FrameTransformer> fft;
-  if (backend == FftBackend::OpenCV)
-    fft = std::make_unique<OpenCvTransformer>(L.fftSize);
-  else
-    fft = std::make_unique<FftwTransformer>(L.fftSize);
-  const int half = L.fftSize / 2;
-  std::vector<float> in(static_cast<std::size_t>(kBatch) * L.fftSize, 0.0f);
-  std::vector<float> power(static_cast<std::size_t>(kBatch) * (half + 1));
-  std::vector<float> acc(static_cast<std::size_t>(L.bins));
-  const float scale = static_cast<float>(1.0 / L.windowEnergy);
-  for (std::size_t f0 = begin; f0 < end && !cancelled; f0 += kBatch) {
-    const int count = static_cast<int>(std::min<std::size_t>(kBatch, end - f0));
-    for (int r = 0; r < count; ++r) {
-      const float* src = samples.data() + (f0 + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.hop);
-      float* dst = in.data() + static_cast<std::size_t>(r) * L.fftSize;
-      bool finite = true;
-      for (int i = 0; i < L.frameLength; ++i) {
-        finite = finite && std::isfinite(src[i]);
-        dst[i] = src[i] * L.window[static_cast<std::size_t>(i)];
-      }
-      // A non-finite sample: no spectrum. The frame is transformed as silence and flagged below.
-      if (!finite) std::fill(dst, dst + L.frameLength, 0.0f);
-      noEvidence[f0 + static_cast<std::size_t>(r)] = finite ? 0 : 1;
-      std::fill(dst + L.frameLength, dst + L.fftSize, 0.0f);  // zero padding
-    }
-    fft->transform(in.data(), count, power.data());
-    for (int r = 0; r < count; ++r) {
-      std::fill(acc.begin(), acc.end(), 0.0f);
-      const float* p = power.data() + static_cast<std::size_t>(r) * (half + 1);
-      for (int j = 0; j <= half; ++j) acc[static_cast<std::size_t>(L.bandOf[static_cast<std::size_t>(j)])] += p[j];
-      float* out = db + (f0 + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.bins);
-      // float log10: the double version made the logarithms cost more than the FFTs.
-      bool finite = true;
-      for (int b = 0; b < L.bins; ++b) {
-        const auto i = static_cast<std::size_t>(b);
-        out[b] = 10.0f * std::log10(acc[i] * L.bandInv[i] * scale + 1e-12f);
-        finite = finite && std::isfinite(out[b]);
-      }
-      // Finite samples whose power overflows a float (beyond about 1e19) have no spectrum either.
-      std::uint8_t& flag = noEvidence[f0 + static_cast<std::size_t>(r)];
-      if (!finite) flag = 1;
-      if (flag) std::fill(out, out + L.bins, kNoEvidenceDb);
-    }
-    done += static_cast<std::size_t>(count);
+// One thread's transformer and buffers: frames [begin, end) into db (their rows, from `db`)
+// and their flags (from `flags`). A frame's values depend on its index alone (its samples
+// start at index * hop), never on which other frames are computed with it.
+class FrameWorker {
+ public:
+  FrameWorker(const Layout& L, FftBackend backend) : L_(L) {
+    if (backend == FftBackend::OpenCV)
+      fft_ = std::make_unique<OpenCvTransformer>(L.fftSize);
+    else
+      fft_ = std::make_unique<FftwTransformer>(L.fftSize);
+    const int half = L.fftSize / 2;
+    in_.assign(static_cast<std::size_t>(kBatch) * L.fftSize, 0.0f);
+    power_.resize(static_cast<std::size_t>(kBatch) * (half + 1));
+    acc_.resize(static_cast<std::size_t>(L.bins));
   }
-}
 
-}  // namespace
+  void compute(const std::vector<float>& samples, std::size_t begin, std::size_t end, float* db,
+               std::uint8_t* flags, const std::atomic<bool>& cancelled) {
+    const Layout& L = L_;
+    const int half = L.fftSize / 2;
+    const float scale = static_cast<float>(1.0 / L.windowEnergy);
+    for (std::size_t f0 = begin; f0 < end && !cancelled; f0 += kBatch) {
+      const int count = static_cast<int>(std::min<std::size_t>(kBatch, end - f0));
+      for (int r = 0; r < count; ++r) {
+        const float* src = samples.data() + (f0 + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.hop);
+        float* dst = in_.data() + static_cast<std::size_t>(r) * L.fftSize;
+        bool finite = true;
+        for (int i = 0; i < L.frameLength; ++i) {
+          finite = finite && std::isfinite(src[i]);
+          dst[i] = src[i] * L.window[static_cast<std::size_t>(i)];
+        }
+        // A non-finite sample: no spectrum. The frame is transformed as silence and flagged below.
+        if (!finite) std::fill(dst, dst + L.frameLength, 0.0f);
+        flags[f0 - begin + static_cast<std::size_t>(r)] = finite ? 0 : 1;
+        std::fill(dst + L.frameLength, dst + L.fftSize, 0.0f);  // zero padding
+      }
+      fft_->transform(in_.data(), count, power_.data());
+      for (int r = 0; r < count; ++r) {
+        std::fill(acc_.begin(), acc_.end(), 0.0f);
+        const float* p = power_.data() + static_cast<std::size_t>(r) * (half + 1);
+        for (int j = 0; j <= half; ++j) acc_[static_cast<std::size_t>(L.bandOf[static_cast<std::size_t>(j)])] += p[j];
+        float* out = db + (f0 - begin + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.bins);
+        // float log10: the double version made the logarithms cost more than the FFTs.
+        bool finite = true;
+        for (int b = 0; b < L.bins; ++b) {
+          const auto i = static_cast<std::size_t>(b);
+          out[b] = 10.0f * std::log10(acc_[i] * L.bandInv[i] * scale + 1e-12f);
+          finite = finite && std::isfinite(out[b]);
+        }
+        // Finite samples whose power overflows a float (beyond about 1e19) have no spectrum either.
+        std::uint8_t& flag = flags[f0 - begin + static_cast<std::size_t>(r)];
+        if (!finite) flag = 1;
+        if (flag) std::fill(out, out + L.bins, kNoEvidenceDb);
+      }
+    }
+  }
 
-std::size_t Spectrogram::frameAtOrAfter(double t) const {
-  if (frames == 0 || sampleRate <= 0) return 0;
-  // centre(f) >= t  <=>  f >= (t*rate - frameLength/2) / hop
-  const double f = std::ceil((t * sampleRate - frameLength / 2.0) / hop - 1e-9);
-  if (f <= 0) return 0;
-  return std::min(frames, static_cast<std::size_t>(f));
-}
+ private:
+  static constexpr int kBatch = 128;
+  const Layout& L_;
+  std::unique_ptr<FrameTransformer> fft_;
+  std::vector<float> in_, power_, acc_;
+};
 
-Spectrogram computeSpectrogram(const std::vector<float>& samples, double sampleRate,
-                               const SpectrogramParams& params,
-                               const std::function<bool(double)>& progress) {
+Layout makeLayout(double sampleRate, const SpectrogramParams& params) {
   if (!(sampleRate > 0)) throw Error("spectrogram: sample rate must be positive");
   if (params.bins < 1 || params.bins > 65536) throw Error("spectrogram: bins must be 1 to 65536");
   if (!(params.frameSeconds > 0) || !(params.hopSeconds > 0))
@@ -205,47 +209,255 @@ Spectrogram computeSpectrogram(const std::vector<float>& samples, double sampleR
   }
   L.bandInv.resize(static_cast<std::size_t>(L.bins));
   for (int b = 0; b < L.bins; ++b) L.bandInv[static_cast<std::size_t>(b)] = 1.0f / counts[static_cast<std::size_t>(b)];
+  return L;
+}
 
+Spectrogram shapeOf(const Layout& L, std::size_t samples, double sampleRate) {
   Spectrogram s;
   s.sampleRate = sampleRate;
   s.frameLength = L.frameLength;
   s.hop = L.hop;
   s.fftSize = L.fftSize;
   s.bins = L.bins;
-  s.frames = samples.size() >= static_cast<std::size_t>(L.frameLength)
-                 ? (samples.size() - static_cast<std::size_t>(L.frameLength)) / static_cast<std::size_t>(L.hop) + 1
+  s.frames = samples >= static_cast<std::size_t>(L.frameLength)
+                 ? (samples - static_cast<std::size_t>(L.frameLength)) / static_cast<std::size_t>(L.hop) + 1
                  : 0;
-  s.db.resize(s.frames * static_cast<std::size_t>(L.bins));
-  s.noEvidence.assign(s.frames, 0);
-  if (s.frames == 0) return s;
+  return s;
+}
 
+// Clipped to [0, frames), sorted, overlapping and adjacent ranges merged, empty ones dropped.
+std::vector<FrameRange> normalized(std::vector<FrameRange> ranges, std::size_t frames) {
+  for (auto& r : ranges) {
+    r.first = std::min(r.first, frames);
+    r.second = std::min(std::max(r.second, r.first), frames);
+  }
+  ranges.erase(std::remove_if(ranges.begin(), ranges.end(),
+                              [](const FrameRange& r) { return r.second <= r.first; }),
+               ranges.end());
+  std::sort(ranges.begin(), ranges.end());
+  std::vector<FrameRange> out;
+  for (const auto& r : ranges) {
+    if (!out.empty() && r.first <= out.back().second)
+      out.back().second = std::max(out.back().second, r.second);
+    else
+      out.push_back(r);
+  }
+  return out;
+}
+
+// The span holding frame f, or nullptr.
+const FrameSpan* spanOf(const std::vector<FrameSpan>& spans, std::size_t f) {
+  auto it = std::upper_bound(spans.begin(), spans.end(), f,
+                             [](std::size_t x, const FrameSpan& s) { return x < s.begin; });
+  if (it == spans.begin()) return nullptr;
+  --it;
+  return f < it->end ? &*it : nullptr;
+}
+
+// Flags every frame that holds a non-finite sample (frames outside the spans are not
+// transformed, so this is all they can be flagged for). A block's sum of x*0 is NaN exactly
+// when it holds a non-finite sample, and it vectorizes: the blocks without one cost a read.
+void flagNonFiniteFrames(const std::vector<float>& samples, const Layout& L, Spectrogram& s) {
+  constexpr std::size_t kBlock = 4096;
+  const std::size_t n = samples.size();
+  const auto len = static_cast<std::size_t>(L.frameLength), hop = static_cast<std::size_t>(L.hop);
+  for (std::size_t b0 = 0; b0 < n; b0 += kBlock) {
+    const std::size_t b1 = std::min(n, b0 + kBlock);
+    float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    std::size_t i = b0;
+    for (; i + 8 <= b1; i += 8)
+      for (int k = 0; k < 8; ++k) acc[k] += samples[i + static_cast<std::size_t>(k)] * 0.0f;
+    float sum = 0;
+    for (float a : acc) sum += a;
+    for (; i < b1; ++i) sum += samples[i] * 0.0f;
+    if (sum == 0.0f) continue;
+    for (std::size_t j = b0; j < b1; ++j) {
+      if (std::isfinite(samples[j])) continue;
+      // Frames f with f*hop <= j < f*hop + len.
+      const std::size_t lo = j + 1 > len ? (j + 1 - len + hop - 1) / hop : 0;
+      const std::size_t hi = std::min(s.frames, j / hop + 1);
+      for (std::size_t f = lo; f < hi; ++f) s.noEvidence[f] = 1;
+    }
+  }
+}
+
+// Computes the frames of s.spans into s.db / s.noEvidence: chunks of frames handed out to the
+// threads as they come free; the calling thread reports progress between its chunks.
+void computeSpans(const std::vector<float>& samples, const Layout& L, const SpectrogramParams& params,
+                  Spectrogram& s, const std::function<bool(double)>& progress) {
+  std::vector<FrameSpan> chunks;  // begin, end, storage row
+  constexpr std::size_t kChunk = 4096;
+  std::size_t total = 0;
+  for (const FrameSpan& sp : s.spans) {
+    for (std::size_t b = sp.begin; b < sp.end; b += kChunk)
+      chunks.push_back({b, std::min(sp.end, b + kChunk), sp.offset + (b - sp.begin)});
+    total += sp.end - sp.begin;
+  }
+  if (total == 0) return;
   unsigned threads = params.threads > 0 ? static_cast<unsigned>(params.threads)
                                         : std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, (s.frames + 1023) / 1024));
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, (total + 1023) / 1024));
   threads = std::max(1u, threads);
-  std::atomic<std::size_t> done{0};
+  std::atomic<std::size_t> next{0}, done{0};
   std::atomic<bool> cancelled{false};
+  const auto bins = static_cast<std::size_t>(L.bins);
+  auto work = [&](bool reporting) {
+    FrameWorker worker(L, params.backend);
+    while (!cancelled) {
+      const std::size_t i = next++;
+      if (i >= chunks.size()) break;
+      const FrameSpan& c = chunks[i];
+      worker.compute(samples, c.begin, c.end, s.db.data() + c.offset * bins, s.noEvidence.data() + c.begin,
+                     cancelled);
+      done += c.end - c.begin;
+      if (reporting && progress && !progress(double(done) / total)) cancelled = true;
+    }
+  };
   std::vector<std::thread> pool;
-  const std::size_t per = (s.frames + threads - 1) / threads;
-  for (unsigned t = 1; t < threads; ++t) {
-    const std::size_t b = t * per, e = std::min(s.frames, b + per);
-    if (b < e)
-      pool.emplace_back(computeRange, std::cref(samples), std::cref(L), params.backend, b, e,
-                        s.db.data(), s.noEvidence.data(), std::ref(done), std::cref(cancelled));
-  }
-  // The calling thread does the first share in slices so that it can report progress.
-  const std::size_t firstEnd = std::min(s.frames, per);
-  constexpr std::size_t kSlice = 8192;
-  for (std::size_t b = 0; b < firstEnd && !cancelled; b += kSlice) {
-    computeRange(samples, L, params.backend, b, std::min(firstEnd, b + kSlice), s.db.data(),
-                 s.noEvidence.data(), done, cancelled);
-    if (progress && !progress(double(done) / s.frames)) cancelled = true;
-  }
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, false);
+  work(true);
   for (auto& th : pool) th.join();
   if (cancelled) throw Error("cancelled");
+}
+
+}  // namespace
+
+// Tiles of frames outside a spectrogram's spans: kept ones (frame()'s, whose pointers must stay
+// valid) and a bounded LRU (forEachFrame()'s).
+class SpectrogramSource {
+ public:
+  static constexpr std::size_t kTile = 256;  // frames: 3.4 s at the paper's hop
+
+  SpectrogramSource(const std::vector<float>& samples, Layout L, FftBackend backend, std::size_t frames)
+      : samples_(samples), L_(std::move(L)), backend_(backend), frames_(frames) {
+    const std::size_t tileBytes = kTile * static_cast<std::size_t>(L_.bins) * sizeof(float);
+    lruCapacity_ = std::max<std::size_t>(4, (32u << 20) / std::max<std::size_t>(1, tileBytes));
+  }
+
+  const float* keptFrame(std::size_t f) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t t = f / kTile;
+    auto it = kept_.find(t);
+    if (it == kept_.end()) it = kept_.emplace(t, lruTileLocked(t)).first;
+    return it->second->data() + (f - t * kTile) * static_cast<std::size_t>(L_.bins);
+  }
+
+  std::shared_ptr<const std::vector<float>> tile(std::size_t t) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = kept_.find(t);
+    return it != kept_.end() ? it->second : lruTileLocked(t);
+  }
+
+ private:
+  std::shared_ptr<const std::vector<float>> lruTileLocked(std::size_t t) {
+    for (auto it = lru_.begin(); it != lru_.end(); ++it)
+      if (it->first == t) {
+        lru_.splice(lru_.begin(), lru_, it);
+        return lru_.front().second;
+      }
+    const std::size_t b = t * kTile, e = std::min(frames_, b + kTile);
+    auto db = std::make_shared<std::vector<float>>((e - b) * static_cast<std::size_t>(L_.bins));
+    std::vector<std::uint8_t> flags(e - b);
+    const std::atomic<bool> never{false};
+    FrameWorker(L_, backend_).compute(samples_, b, e, db->data(), flags.data(), never);
+    lru_.emplace_front(t, db);
+    if (lru_.size() > lruCapacity_) lru_.pop_back();
+    return db;
+  }
+
+  const std::vector<float>& samples_;
+  const Layout L_;
+  const FftBackend backend_;
+  const std::size_t frames_;
+  std::mutex mutex_;
+  std::map<std::size_t, std::shared_ptr<const std::vector<float>>> kept_;
+  std::list<std::pair<std::size_t, std::shared_ptr<const std::vector<float>>>> lru_;
+  std::size_t lruCapacity_ = 4;
+};
+
+bool Spectrogram::computed(std::size_t f) const { return spanOf(spans, f) != nullptr; }
+
+std::size_t Spectrogram::computedFrames() const {
+  std::size_t n = 0;
+  for (const FrameSpan& s : spans) n += s.end - s.begin;
+  return n;
+}
+
+const float* Spectrogram::frameOutsideFirstSpan(std::size_t f) const {
+  if (const FrameSpan* sp = spanOf(spans, f))
+    return db.data() + (f - sp->begin + sp->offset) * static_cast<std::size_t>(bins);
+  if (f >= frames || !source)
+    throw Error("spectrogram: frame " + std::to_string(f) + " of " + std::to_string(frames) +
+                " is not computed");
+  return source->keptFrame(f);
+}
+
+void Spectrogram::forEachFrame(std::size_t f0, std::size_t f1,
+                               const std::function<void(std::size_t, const float*)>& fn) const {
+  f1 = std::min(f1, frames);
+  const auto ub = static_cast<std::size_t>(bins);
+  std::size_t f = f0;
+  while (f < f1) {
+    if (const FrameSpan* sp = spanOf(spans, f)) {
+      const std::size_t e = std::min(f1, sp->end);
+      for (; f < e; ++f) fn(f, db.data() + (f - sp->begin + sp->offset) * ub);
+      continue;
+    }
+    // A gap: up to the next span (or f1), tile by tile.
+    auto next = std::upper_bound(spans.begin(), spans.end(), f,
+                                 [](std::size_t x, const FrameSpan& s) { return x < s.begin; });
+    const std::size_t gapEnd = std::min(f1, next != spans.end() ? next->begin : frames);
+    if (!source) throw Error("spectrogram: frame " + std::to_string(f) + " is not computed");
+    while (f < gapEnd) {
+      const std::size_t t = f / SpectrogramSource::kTile, tb = t * SpectrogramSource::kTile;
+      const auto tile = source->tile(t);
+      const std::size_t e = std::min(gapEnd, tb + SpectrogramSource::kTile);
+      for (; f < e; ++f) fn(f, tile->data() + (f - tb) * ub);
+    }
+  }
+}
+
+std::size_t Spectrogram::frameAtOrAfter(double t) const {
+  if (frames == 0 || sampleRate <= 0) return 0;
+  // centre(f) >= t  <=>  f >= (t*rate - frameLength/2) / hop
+  const double f = std::ceil((t * sampleRate - frameLength / 2.0) / hop - 1e-9);
+  if (f <= 0) return 0;
+  return std::min(frames, static_cast<std::size_t>(f));
+}
+
+Spectrogram spectrogramShape(std::size_t samples, double sampleRate, const SpectrogramParams& params) {
+  const Layout L = makeLayout(sampleRate, params);
+  return shapeOf(L, samples, sampleRate);
+}
+
+Spectrogram computeSpectrogram(const std::vector<float>& samples, double sampleRate,
+                               const SpectrogramParams& params,
+                               const std::vector<FrameRange>& ranges,
+                               const std::function<bool(double)>& progress, bool flagOtherFrames) {
+  Layout L = makeLayout(sampleRate, params);
+  Spectrogram s = shapeOf(L, samples.size(), sampleRate);
+  std::size_t rows = 0;
+  for (const FrameRange& r : normalized(ranges, s.frames)) {
+    s.spans.push_back({r.first, r.second, rows});
+    rows += r.second - r.first;
+  }
+  s.db.resize(rows * static_cast<std::size_t>(L.bins));
+  s.noEvidence.assign(s.frames, 0);
+  computeSpans(samples, L, params, s, progress);
+  if (rows < s.frames) {
+    if (flagOtherFrames) flagNonFiniteFrames(samples, L, s);
+    s.source = std::make_shared<SpectrogramSource>(samples, std::move(L), params.backend, s.frames);
+  }
   for (std::uint8_t flag : s.noEvidence) s.noEvidenceFrames += flag;
-  if (progress) progress(1.0);
+  if (progress && s.frames > 0) progress(1.0);
   return s;
+}
+
+Spectrogram computeSpectrogram(const std::vector<float>& samples, double sampleRate,
+                               const SpectrogramParams& params,
+                               const std::function<bool(double)>& progress) {
+  const Spectrogram shape = spectrogramShape(samples.size(), sampleRate, params);
+  return computeSpectrogram(samples, sampleRate, params, {{0, shape.frames}}, progress);
 }
 
 std::string toString(WindowKind w) {

@@ -89,15 +89,20 @@ TimelineSpectrogram slice(const Spectrogram& S, double t0, double t1, std::size_
   const auto bins = static_cast<std::size_t>(S.bins);
   out.db.resize(out.columns * bins);
   out.times.resize(out.columns);
+  // The detector computes only the frames it reads; the others of the span come through the
+  // spectrogram's LRU of tiles (Spectrogram::forEachFrame), so a view of any range, the whole
+  // session's included, holds its columns and a few tiles, never the whole spectrogram.
+  S.forEachFrame(f0, f1, [&](std::size_t f, const float* src) {
+    const std::size_t c = (f - f0) / stride;
+    float* dst = out.db.data() + c * bins;
+    if ((f - f0) % stride == 0)
+      std::copy(src, src + bins, dst);
+    else
+      for (std::size_t i = 0; i < bins; ++i) dst[i] = std::max(dst[i], src[i]);
+  });
   for (std::size_t c = 0; c < out.columns; ++c) {
     const std::size_t a = f0 + c * stride;
     const std::size_t b = std::min(f1, a + stride);
-    float* dst = out.db.data() + c * bins;
-    std::copy(S.frame(a), S.frame(a) + bins, dst);
-    for (std::size_t f = a + 1; f < b; ++f) {
-      const float* src = S.frame(f);
-      for (std::size_t i = 0; i < bins; ++i) dst[i] = std::max(dst[i], src[i]);
-    }
     out.times[c] = 0.5 * (S.frameTime(a) + S.frameTime(b - 1));
   }
   return out;

@@ -13,3 +13,5 @@ actuate_add_gtest(test_contact_geometry SOURCES test_contact_geometry.cpp LIBS a
 actuate_add_gtest(test_actuation_point SOURCES test_actuation_point.cpp LIBS actuate_sim actuate_io)
 # Manual annotations (issue 17): overrides against the unannotated detection and built ground truth.
 actuate_add_gtest(test_annotations SOURCES test_annotations.cpp LIBS actuate_sim)
+# The spectrogram over the frames the detection reads (issue 18), against the whole spectrogram.
+actuate_add_gtest(test_spectrogram_ranges SOURCES test_spectrogram_ranges.cpp LIBS actuate_sim)
