@@ -53,10 +53,12 @@ find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage REQUIRED)
 find_library(ROSBAG_ROSTIME_LIBRARY rostime REQUIRED)
 find_library(ROSBAG_SERIALIZATION_LIBRARY roscpp_serialization REQUIRED)
 find_library(ROSBAG_CPP_COMMON_LIBRARY cpp_common REQUIRED)
+find_library(ROSBAG_CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)  # the writer's templates log
 add_library(actuate_rosbag_storage INTERFACE IMPORTED)
 target_include_directories(actuate_rosbag_storage SYSTEM INTERFACE ${ROSBAG_INCLUDE_DIRS})
 target_link_libraries(actuate_rosbag_storage INTERFACE ${ROSBAG_STORAGE_LIBRARY}
-  ${ROSBAG_ROSTIME_LIBRARY} ${ROSBAG_SERIALIZATION_LIBRARY} ${ROSBAG_CPP_COMMON_LIBRARY})
+  ${ROSBAG_ROSTIME_LIBRARY} ${ROSBAG_SERIALIZATION_LIBRARY} ${ROSBAG_CPP_COMMON_LIBRARY}
+  ${ROSBAG_CONSOLE_BRIDGE_LIBRARY})
 
 # The project's version and data paths reach the code through one generated header.
 set(ACTUATE_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH

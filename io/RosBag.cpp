@@ -1,5 +1,7 @@
 #include "io/RosBag.h"
 
+#include "io/IsolatedRead.h"
+
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
 #include <rosbag/query.h>
@@ -17,6 +19,7 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
@@ -585,56 +588,145 @@ void checkBagFile(const fs::path& bag) {
                         "` to recover the messages it holds)");
 }
 
-}  // namespace
 
 // ---------------------------------------------------------------------------------------------
+// librosbag runs in a child process (io/IsolatedRead.h): fuzzing found that it reads past its
+// buffers (ros::Header::parse trusts the field lengths of a record header) and allocates what a
+// damaged length says (2 GB and more) on files that pass every check above. In the child such a
+// file is one refused bag. The child hands back the connections and the raw bytes of each
+// message; the decoding against the definitions, where the lengths are checked, is ours and runs
+// here.
+
+struct ConnectionRecord {
+  std::string topic, datatype, md5, definition;
+};
+
+struct TopicRecord {
+  std::string topic;
+  std::uint64_t count = 0, bytes = 0;
+  std::int64_t firstNs = 0, lastNs = 0;
+};
+
+void appendString(std::string& out, const std::string& s) {
+  detail::appendValue(out, static_cast<std::uint64_t>(s.size()));
+  detail::appendBytes(out, s.data(), s.size());
+}
+
+std::string readString(detail::ByteReader& in) {
+  const auto n = in.value<std::uint64_t>();
+  if (n > in.remaining()) in.read(nullptr, n);  // throws: truncated
+  std::string s(n, '\0');
+  in.read(s.data(), n);
+  return s;
+}
+
+[[noreturn]] void libraryError(const std::string& bag, const std::string& doing, const std::string& what) {
+  throw FileError(bag, 0, "", doing + ": " + what + " (a damaged or truncated bag; `rosbag reindex` may recover it)");
+}
+
+// Runs `body` on the opened bag in the child; librosbag's exceptions become FileErrors there
+// (runIsolated carries an Error's text back).
+std::string inChild(const std::string& bag, const char* doing,
+                    const std::function<std::string(rosbag::Bag&, const detail::ChildProgress&)>& body,
+                    const std::function<bool(double)>& progress = {}) {
+  detail::IsolationOptions options;
+  options.progress = progress;
+  return detail::runIsolated(
+      bag, "librosbag",
+      [&](const detail::ChildProgress& report) {
+        try {
+          rosbag::Bag b;
+          b.open(bag, rosbag::bagmode::Read);
+          return body(b, report);
+        } catch (const Error&) {
+          throw;
+        } catch (const std::exception& e) {
+          libraryError(bag, std::string("librosbag cannot ") + doing, e.what());
+        } catch (...) {
+          libraryError(bag, std::string("librosbag cannot ") + doing, "an unknown error");
+        }
+      },
+      options);
+}
+
+}  // namespace
 
 struct RosBag::Impl {
   fs::path path;
-  rosbag::Bag bag;
   struct Connection {
-    const rosbag::ConnectionInfo* info;
+    ConnectionRecord record;
     std::unique_ptr<Definition> definition;
   };
   std::vector<Connection> connections;
-  // msg_def's address (stable while the bag is open) -> its connection, for read().
-  std::unordered_map<const std::string*, const Connection*> byDefinition;
-  std::vector<std::string> topicNames;  // sorted
+  std::vector<TopicRecord> topics;  // sorted by name
   std::int64_t beginNs = 0, endNs = 0;
-
-  [[noreturn]] void libraryError(const std::string& doing, const std::string& what) const {
-    throw FileError(path.string(), 0, "",
-                    doing + ": " + what +
-                        " (a damaged or truncated bag; `rosbag reindex` may recover it)");
-  }
 };
 
 RosBag::RosBag(const fs::path& bag) : impl_(new Impl) {
   std::unique_ptr<Impl> impl(impl_);
   impl->path = bag;
   checkBagFile(bag);
-  try {
-    impl->bag.open(bag.string(), rosbag::bagmode::Read);
-    rosbag::View all(impl->bag);
-    std::set<std::string> topics;
-    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
-      Impl::Connection conn{c, parseDefinition(c->datatype, c->msg_def)};
-      topics.insert(c->topic);
-      impl->connections.push_back(std::move(conn));
+  const std::string name = bag.string();
+  const std::string bytes = inChild(name, "open it", [](rosbag::Bag& b, const detail::ChildProgress&) {
+    std::string out;
+    rosbag::View all(b);
+    const auto connections = all.getConnections();
+    detail::appendValue(out, static_cast<std::uint64_t>(connections.size()));
+    std::map<std::string, TopicRecord> topics;
+    for (const rosbag::ConnectionInfo* c : connections) {
+      appendString(out, c->topic);
+      appendString(out, c->datatype);
+      appendString(out, c->md5sum);
+      appendString(out, c->msg_def);
+      topics[c->topic].topic = c->topic;
     }
-    for (const auto& c : impl->connections) impl->byDefinition[&c.info->msg_def] = &c;
-    impl->topicNames.assign(topics.begin(), topics.end());
-    if (all.size() > 0) {
-      impl->beginNs = toNs(all.getBeginTime());
-      impl->endNs = toNs(all.getEndTime());
+    // Counts, times and bytes per topic: the index gives the first two; the bytes need each
+    // record's header (and, in a compressed bag, each chunk decompressed once).
+    for (auto& [topic, t] : topics) {
+      rosbag::View view(b, rosbag::TopicQuery(topic));
+      t.count = view.size();
+      if (t.count > 0) {
+        t.firstNs = toNs(view.getBeginTime());
+        t.lastNs = toNs(view.getEndTime());
+      }
+      for (const rosbag::MessageInstance& m : view) t.bytes += m.size();
     }
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    impl->libraryError("librosbag cannot open it", e.what());
-  } catch (...) {
-    impl->libraryError("librosbag cannot open it", "an unknown error");
+    detail::appendValue(out, static_cast<std::uint64_t>(topics.size()));
+    for (const auto& [topic, t] : topics) {
+      appendString(out, topic);
+      detail::appendValue(out, t.count);
+      detail::appendValue(out, t.bytes);
+      detail::appendValue(out, t.firstNs);
+      detail::appendValue(out, t.lastNs);
+    }
+    const bool any = all.size() > 0;
+    detail::appendValue(out, any ? toNs(all.getBeginTime()) : std::int64_t(0));
+    detail::appendValue(out, any ? toNs(all.getEndTime()) : std::int64_t(0));
+    return out;
+  });
+  detail::ByteReader in(bytes, name);
+  const auto connections = in.value<std::uint64_t>();
+  for (std::uint64_t i = 0; i < connections; ++i) {
+    Impl::Connection c;
+    c.record.topic = readString(in);
+    c.record.datatype = readString(in);
+    c.record.md5 = readString(in);
+    c.record.definition = readString(in);
+    c.definition = parseDefinition(c.record.datatype, c.record.definition);
+    impl->connections.push_back(std::move(c));
   }
+  const auto topics = in.value<std::uint64_t>();
+  for (std::uint64_t i = 0; i < topics; ++i) {
+    TopicRecord t;
+    t.topic = readString(in);
+    t.count = in.value<std::uint64_t>();
+    t.bytes = in.value<std::uint64_t>();
+    t.firstNs = in.value<std::int64_t>();
+    t.lastNs = in.value<std::int64_t>();
+    impl->topics.push_back(std::move(t));
+  }
+  impl->beginNs = in.value<std::int64_t>();
+  impl->endNs = in.value<std::int64_t>();
   impl.release();
 }
 
@@ -646,32 +738,23 @@ std::int64_t RosBag::endNs() const { return impl_->endNs; }
 
 std::vector<BagTopicInfo> RosBag::topics() const {
   std::vector<BagTopicInfo> out;
-  try {
-    for (const std::string& topic : impl_->topicNames) {
-      BagTopicInfo info;
-      info.topic = topic;
-      rosbag::View view(impl_->bag, rosbag::TopicQuery(topic));
-      info.count = view.size();
-      if (info.count > 0) {
-        info.firstNs = toNs(view.getBeginTime());
-        info.lastNs = toNs(view.getEndTime());
+  for (const TopicRecord& t : impl_->topics) {
+    BagTopicInfo info;
+    info.topic = t.topic;
+    info.count = t.count;
+    info.firstNs = t.firstNs;
+    info.lastNs = t.lastNs;
+    for (const auto& c : impl_->connections) {
+      if (c.record.topic != t.topic) continue;
+      info.type = c.record.datatype;
+      info.definition = c.record.definition;
+      if (c.definition->root) {
+        info.hasHeader = c.definition->root->headerField >= 0;
+        listFields(*c.definition->root, "", info.numericFields, info.stringFields);
       }
-      for (const auto& c : impl_->connections) {
-        if (c.info->topic != topic) continue;
-        info.type = c.info->datatype;
-        info.definition = c.info->msg_def;
-        if (c.definition->root) {
-          info.hasHeader = c.definition->root->headerField >= 0;
-          listFields(*c.definition->root, "", info.numericFields, info.stringFields);
-        }
-        break;
-      }
-      out.push_back(std::move(info));
+      break;
     }
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    impl_->libraryError("librosbag cannot list its topics", e.what());
+    out.push_back(std::move(info));
   }
   return out;
 }
@@ -680,94 +763,134 @@ void RosBag::read(const std::vector<std::string>& topics,
                   const std::function<void(const RosMessage&)>& visit,
                   const BagProgress& progress) const {
   const std::string bagName = impl_->path.string();
+  std::uint64_t total = 0;
   for (const std::string& t : topics) {
-    if (std::binary_search(impl_->topicNames.begin(), impl_->topicNames.end(), t)) continue;
+    const auto found = std::find_if(impl_->topics.begin(), impl_->topics.end(),
+                                    [&](const TopicRecord& r) { return r.topic == t; });
+    if (found != impl_->topics.end()) {
+      total += found->bytes;
+      continue;
+    }
     std::string list;
-    for (const std::string& name : impl_->topicNames) list += (list.empty() ? "" : ", ") + name;
+    for (const TopicRecord& r : impl_->topics) list += (list.empty() ? "" : ", ") + r.topic;
     throw FileError(bagName, 0, t,
                     "the bag has no topic " + t + " (its topics: " + (list.empty() ? "none" : list) + ")");
   }
   // A definition that does not parse refuses its topic only when it is read.
   for (const auto& c : impl_->connections)
-    if (!c.definition->root && std::find(topics.begin(), topics.end(), c.info->topic) != topics.end())
-      throw FileError(bagName, 0, c.info->topic,
-                      "the definition of " + c.info->datatype + " that the bag stores does not parse: " +
+    if (!c.definition->root && std::find(topics.begin(), topics.end(), c.record.topic) != topics.end())
+      throw FileError(bagName, 0, c.record.topic,
+                      "the definition of " + c.record.datatype + " that the bag stores does not parse: " +
                           c.definition->error);
   if (topics.empty()) return;
 
-  std::map<std::string, std::size_t> nextIndex;
-  std::vector<std::uint8_t> buffer;
-  RosMessage msg;
-  const rosbag::MessageInstance* current = nullptr;
-  std::size_t currentIndex = 0;
-  bool visiting = false;  // exceptions from the visitor pass through as they are
-  auto fail = [&](const std::string& doing, const std::string& what) -> void {
-    if (!current) impl_->libraryError(doing, what);
-    throw FileError(bagName, 0, "",
-                    "topic " + current->getTopic() + ", message " + std::to_string(currentIndex) +
-                        " (recorded " + formatRosTime(toNs(current->getTime())) + "): " + doing + ": " +
-                        what + " (a damaged bag)");
+  // Progress: the child's reading is the first 90% of the bytes, the decoding here the rest.
+  std::uint64_t reported = 0;
+  const auto report = [&](std::uint64_t done) {
+    reported = std::max(reported, std::min(done, total));
+    if (progress && !progress(reported, total)) throw Cancelled();
   };
+  report(0);
+  const std::uint64_t readShare = total / 10 * 9;
+  std::string bytes;
   try {
-    rosbag::View view(impl_->bag, rosbag::TopicQuery(topics));
-    // Progress counts message bytes, so the sizes are summed first (only when asked: a pass
-    // over the index that reads each record's header).
-    std::uint64_t total = 0, done = 0, reported = 0;
-    if (progress) {
-      for (const rosbag::MessageInstance& m : view) total += m.size();
-      if (!progress(0, total)) throw Cancelled();
-    }
-    for (auto it = view.begin(); it != view.end(); ++it) {
-      const rosbag::MessageInstance& m = *it;
-      current = &m;
-      const std::string& topic = m.getTopic();
-      std::size_t& index = nextIndex[topic];
-      currentIndex = index;
-      const auto found = impl_->byDefinition.find(&m.getMessageDefinition());
-      if (found == impl_->byDefinition.end()) fail("reading it", "a message of no connection the index lists");
-      const Definition& def = *found->second->definition;
-      const std::uint32_t size = m.size();
-      buffer.resize(size);
-      ros::serialization::OStream stream(buffer.data(), size);
-      m.write(stream);
-
-      msg.topic = topic;
-      msg.type = m.getDataType();
-      msg.index = index;
-      msg.recordNs = toNs(m.getTime());
-      msg.headerStampNs.reset();
-      msg.value = RosValue();
-      try {
-        Decoder decoder(buffer.data(), buffer.size());
-        decoder.message(*def.root, msg.value);
-        decoder.finish();
-      } catch (const DecodeFailure& f) {
-        throw FileError(bagName, 0, f.path.empty() ? std::string("(message)") : f.path,
-                        "topic " + topic + ", message " + std::to_string(index) + " (recorded " +
-                            formatRosTime(msg.recordNs) + ", type " + msg.type + "): " + f.problem);
-      }
-      if (def.root->headerField >= 0)
-        msg.headerStampNs = msg.value.items[static_cast<std::size_t>(def.root->headerField)].items[1].nanoseconds;
-      ++index;
-      current = nullptr;
-      visiting = true;
-      visit(msg);
-      visiting = false;
-      done += size;
-      if (progress && (done - reported >= (1u << 20) || done == total)) {
-        reported = done;
-        if (!progress(done, total)) throw Cancelled();
-      }
-    }
-  } catch (const Error&) {
-    throw;  // ours, the visitor's (its FileError, Cancelled) as they are
-  } catch (const std::exception& e) {
-    if (visiting) throw;
-    fail("librosbag cannot read it", e.what());
-  } catch (...) {
-    if (visiting) throw;
-    fail("librosbag cannot read it", "an unknown error");
+    bytes = inChild(
+        bagName, "read it",
+        [&](rosbag::Bag& b, const detail::ChildProgress& childProgress) {
+          // Connections are matched to the parent's list by their fields (the child's copy of
+          // the bag is its own).
+          std::map<std::tuple<std::string, std::string, std::string, std::string>, std::uint32_t> ids;
+          for (std::size_t i = 0; i < impl_->connections.size(); ++i) {
+            const auto& r = impl_->connections[i].record;
+            ids.emplace(std::make_tuple(r.topic, r.datatype, r.md5, r.definition), static_cast<std::uint32_t>(i));
+          }
+          rosbag::View view(b, rosbag::TopicQuery(topics));
+          std::string out;
+          out.reserve(total + 16 * static_cast<std::size_t>(view.size()));  // no regrowth copies
+          std::uint64_t done = 0, lastReport = 0;
+          std::vector<std::uint8_t> buffer;
+          for (const rosbag::MessageInstance& m : view) {
+            const auto id = ids.find(std::make_tuple(m.getTopic(), m.getDataType(), m.getMD5Sum(),
+                                                     m.getMessageDefinition()));
+            if (id == ids.end())
+              throw FileError(bagName, 0, m.getTopic(), "a message of a connection the index does not list");
+            const std::uint32_t size = m.size();
+            detail::appendValue(out, id->second);
+            detail::appendValue(out, toNs(m.getTime()));
+            detail::appendValue(out, size);
+            const std::size_t at = out.size();
+            out.resize(at + size);
+            ros::serialization::OStream stream(reinterpret_cast<std::uint8_t*>(&out[at]), size);
+            m.write(stream);
+            done += size;
+            if (total > 0 && done - lastReport >= (1u << 20)) {
+              lastReport = done;
+              childProgress(std::min(1.0, double(done) / double(total)));
+            }
+          }
+          return out;
+        },
+        [&](double f) {
+          report(static_cast<std::uint64_t>(f * static_cast<double>(readShare)));
+          return true;
+        });
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    if (std::string(e.what()) == "cancelled") throw Cancelled();
+    throw;
   }
+
+  std::map<std::string, std::size_t> nextIndex;
+  RosMessage msg;
+  // The child's records: connection, record time, size, bytes (as appended above).
+  const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  const std::uint8_t* const end = p + bytes.size();
+  std::uint64_t decoded = 0, lastReport = 0;
+  while (p < end) {
+    std::uint32_t id = 0, size = 0;
+    std::int64_t recordNs = 0;
+    if (end - p < 16) throw FileError(bagName, 0, "", "the reading process sent back damaged messages");
+    std::memcpy(&id, p, 4);
+    std::memcpy(&recordNs, p + 4, 8);
+    std::memcpy(&size, p + 12, 4);
+    p += 16;
+    if (id >= impl_->connections.size() || size > static_cast<std::size_t>(end - p))
+      throw FileError(bagName, 0, "", "the reading process sent back damaged messages");
+    const std::uint8_t* data = p;
+    p += size;
+    const auto& conn = impl_->connections[id];
+    const Definition& def = *conn.definition;
+    std::size_t& index = nextIndex[conn.record.topic];
+    msg.topic = conn.record.topic;
+    msg.type = conn.record.datatype;
+    msg.index = index;
+    msg.recordNs = recordNs;
+    msg.headerStampNs.reset();
+    msg.value = RosValue();
+    try {
+      Decoder decoder(data, size);
+      decoder.message(*def.root, msg.value);
+      decoder.finish();
+    } catch (const DecodeFailure& f) {
+      throw FileError(bagName, 0, f.path.empty() ? std::string("(message)") : f.path,
+                      "topic " + msg.topic + ", message " + std::to_string(index) + " (recorded " +
+                          formatRosTime(msg.recordNs) + ", type " + msg.type + "): " + f.problem);
+    }
+    if (def.root->headerField >= 0)
+      msg.headerStampNs = msg.value.items[static_cast<std::size_t>(def.root->headerField)].items[1].nanoseconds;
+    ++index;
+    visit(msg);
+    decoded += size;
+    if (decoded - lastReport >= (1u << 20)) {
+      lastReport = decoded;
+      report(readShare + static_cast<std::uint64_t>(double(decoded) / double(std::max<std::uint64_t>(total, 1)) *
+                                                    double(total - readShare)));
+    }
+  }
+  report(total);
 }
 
 }  // namespace actuate

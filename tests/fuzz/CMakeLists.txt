@@ -5,7 +5,9 @@
 # crash regressions in regressions/<target>/. With -DACTUATE_BUILD_FUZZ=ON (the fuzz preset,
 # clang): fuzz_<target>, linked with libFuzzer; tests/fuzz/run-fuzzers.sh runs them.
 add_library(actuate_fuzz_support STATIC FuzzSupport.cpp)
-target_link_libraries(actuate_fuzz_support PUBLIC actuate_io actuate_sim PRIVATE actuate_warnings)
+# librosbag's writer makes fuzz_rosbag's seeds.
+target_link_libraries(actuate_fuzz_support PUBLIC actuate_io actuate_sim PRIVATE actuate_warnings
+  actuate_rosbag_storage)
 
 add_executable(fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE actuate_fuzz_support actuate_warnings)
@@ -54,3 +56,4 @@ actuate_fuzz_target(ground_truth fuzz_session.cpp DEFINITIONS ACTUATE_FUZZ_SESSI
 actuate_fuzz_target(camera fuzz_camera.cpp)
 actuate_fuzz_target(result_ply fuzz_result_ply.cpp)
 actuate_fuzz_target(annotations fuzz_annotations.cpp)
+actuate_fuzz_target(rosbag fuzz_rosbag.cpp)

@@ -1,9 +1,13 @@
 #include "tests/fuzz/FuzzSupport.h"
 
+#include <rosbag/bag.h>
+
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -18,10 +22,42 @@
 #include "model/ColorMap.h"
 #include "io/ModelIO.h"
 #include "io/ProjectFile.h"
+#include "io/SessionReader.h"
 #include "io/SessionWriter.h"
 #include "model/Error.h"
 #include "sim/SessionSimulator.h"
 #include "sim/ToolModel.h"
+
+// A message as bytes with its type, md5 and definition: what librosbag's writer needs to write
+// a connection of any type (the seeds of fuzz_rosbag), as topic_tools' ShapeShifter does.
+struct RawBagMessage {
+  std::string type, md5, definition;
+  std::vector<std::uint8_t> bytes;
+};
+namespace ros::message_traits {
+template <>
+struct MD5Sum<RawBagMessage> {
+  static const char* value(const RawBagMessage& m) { return m.md5.c_str(); }
+};
+template <>
+struct DataType<RawBagMessage> {
+  static const char* value(const RawBagMessage& m) { return m.type.c_str(); }
+};
+template <>
+struct Definition<RawBagMessage> {
+  static const char* value(const RawBagMessage& m) { return m.definition.c_str(); }
+};
+}  // namespace ros::message_traits
+namespace ros::serialization {
+template <>
+struct Serializer<RawBagMessage> {
+  template <typename Stream>
+  static void write(Stream& stream, const RawBagMessage& m) {
+    std::memcpy(stream.advance(static_cast<std::uint32_t>(m.bytes.size())), m.bytes.data(), m.bytes.size());
+  }
+  static std::uint32_t serializedLength(const RawBagMessage& m) { return static_cast<std::uint32_t>(m.bytes.size()); }
+};
+}  // namespace ros::serialization
 
 namespace actuate::fuzz {
 
@@ -82,6 +118,103 @@ std::string writtenWav(int channels, const std::string& encoding) {
     samples[i] = 0.5f * static_cast<float>(((i * 7919) % 200) / 100.0 - 1.0);
   const fs::path file = scratchDir() / ("seed-" + std::to_string(channels) + encoding + ".wav");
   writeWav(file, samples, channels, 8000, encoding);
+  return slurp(file);
+}
+
+// A small bag of the simulated session: its first audio samples as AudioDataStamped (int16 PCM),
+// a tactile frame of a custom type with nested arrays, /tf with two transforms and the stage
+// markers, in one chunk (compressed as asked) per few messages.
+std::string writtenBag(const Session& session, rosbag::compression::CompressionType compression) {
+  const fs::path file = scratchDir() / "seed.bag";
+  const auto u32 = [](std::vector<std::uint8_t>& b, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  };
+  const auto f64 = [](std::vector<std::uint8_t>& b, double d) {
+    std::uint8_t raw[8];
+    std::memcpy(raw, &d, 8);
+    b.insert(b.end(), raw, raw + 8);
+  };
+  const auto str = [&](std::vector<std::uint8_t>& b, const std::string& s) {
+    u32(b, static_cast<std::uint32_t>(s.size()));
+    b.insert(b.end(), s.begin(), s.end());
+  };
+  const std::string header = "uint32 seq\ntime stamp\nstring frame_id\n";
+  const std::string sep = "\n" + std::string(80, '=') + "\nMSG: ";
+  const auto headerBytes = [&](std::vector<std::uint8_t>& b, std::uint32_t seq, std::uint32_t sec, const std::string& frame) {
+    u32(b, seq);
+    u32(b, sec);
+    u32(b, 5000 * seq);
+    str(b, frame);
+  };
+  rosbag::Bag bag;
+  bag.open(file.string(), rosbag::bagmode::Write);
+  bag.setCompression(compression);
+  bag.setChunkThreshold(2000);
+  const std::uint32_t t0 = 1712345678;
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    const ros::Time t(t0, 1000000 * k);
+    RawBagMessage audio{"audio_common_msgs/AudioDataStamped", "3b44bf7ba4d1f8ec9c2b1a5c4c3a4f1e",
+                        "std_msgs/Header header\naudio_common_msgs/AudioData audio" + sep + "std_msgs/Header\n" +
+                            header + sep + "audio_common_msgs/AudioData\nuint8[] data\n",
+                        {}};
+    headerBytes(audio.bytes, k, t0, "mic");
+    std::vector<std::uint8_t> pcm;
+    for (std::size_t i = 0; i < 64 && 64 * k + i < session.audio.samples.size(); ++i) {
+      const auto v = static_cast<std::int16_t>(32767.0f * std::max(-1.0f, std::min(1.0f, session.audio.samples[64 * k + i])));
+      pcm.push_back(static_cast<std::uint8_t>(v & 0xFF));
+      pcm.push_back(static_cast<std::uint8_t>((v >> 8) & 0xFF));
+    }
+    u32(audio.bytes, static_cast<std::uint32_t>(pcm.size()));
+    audio.bytes.insert(audio.bytes.end(), pcm.begin(), pcm.end());
+    bag.write("/mic/audio", t, audio);
+
+    RawBagMessage tactile{"acme_hand/TactileFrame", "0123456789abcdef0123456789abcdef",
+                          "Header header\nCell[] cells\nint16[4] raw\nfloat64[] pressure\nduration exposure\n" +
+                              sep + "std_msgs/Header\n" + header + sep + "acme_hand/Cell\nuint8 id\nfloat32[3] xyz\n",
+                          {}};
+    headerBytes(tactile.bytes, k, t0, "f1_link");
+    u32(tactile.bytes, 2);
+    for (int c = 0; c < 2; ++c) {
+      tactile.bytes.push_back(static_cast<std::uint8_t>(c));
+      for (int i = 0; i < 3; ++i) {
+        const float x = 0.5f * static_cast<float>(c + i);
+        std::uint8_t raw[4];
+        std::memcpy(raw, &x, 4);
+        tactile.bytes.insert(tactile.bytes.end(), raw, raw + 4);
+      }
+    }
+    for (int i = 0; i < 4; ++i) {
+      tactile.bytes.push_back(static_cast<std::uint8_t>(i));
+      tactile.bytes.push_back(0);
+    }
+    u32(tactile.bytes, 2);
+    f64(tactile.bytes, k < session.tactile.values.size() ? session.tactile.values[k] : 0.0);
+    f64(tactile.bytes, 1.5);
+    u32(tactile.bytes, 0);
+    u32(tactile.bytes, 250000000);
+    bag.write("/hand/tactile", t, tactile);
+
+    RawBagMessage tf{"tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec",
+                     "geometry_msgs/TransformStamped[] transforms" + sep + "geometry_msgs/TransformStamped\n" +
+                         "Header header\nstring child_frame_id\nTransform transform" + sep + "std_msgs/Header\n" +
+                         header + sep + "geometry_msgs/Transform\nVector3 translation\nQuaternion rotation" + sep +
+                         "geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z" + sep +
+                         "geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
+                     {}};
+    u32(tf.bytes, 2);
+    for (int i = 0; i < 2; ++i) {
+      headerBytes(tf.bytes, k, t0, "base_link");
+      str(tf.bytes, i ? "f1_link" : "palm_link");
+      for (double v : {0.1 * i, 0.2, 0.3, 0.0, 0.0, 0.0, 1.0}) f64(tf.bytes, v);
+    }
+    bag.write("/tf", t, tf);
+  }
+  for (std::size_t i = 0; i < session.trials.size() && i < 2; ++i) {
+    RawBagMessage stage{"std_msgs/String", "992ce8a1687cec8c8bd883ec73ca41d1", "string data\n", {}};
+    str(stage.bytes, i ? "actuate_start" : "localize_start");
+    bag.write("/behavior/stage", ros::Time(t0 + 1 + static_cast<std::uint32_t>(i), 0), stage);
+  }
+  bag.close();
   return slurp(file);
 }
 
@@ -276,6 +409,11 @@ std::map<std::string, std::string> seedsFor(const std::string& target) {
     seeds["annotations.json"] = slurp(file);
     seeds["empty.json"] =
         "{\"format\": \"actuate-annotations\", \"version\": 1, \"annotations\": []}\n";
+  } else if (target == "rosbag") {
+    const Session simulated = readSession(session);
+    seeds["session.bag"] = writtenBag(simulated, rosbag::compression::Uncompressed);
+    seeds["session-bz2.bag"] = writtenBag(simulated, rosbag::compression::BZ2);
+    seeds["session-lz4.bag"] = writtenBag(simulated, rosbag::compression::LZ4);
   } else {
     throw std::invalid_argument("no such fuzz target: " + target);
   }
@@ -286,7 +424,7 @@ const char* const* targetNames() {
   static const char* const names[] = {"session_json", "tactile_csv", "poses_csv", "trials_csv",
                                       "wav",          "project",     "ply",       "pcd",
                                       "mesh",         "ground_truth", "camera",    "result_ply",
-                                      "annotations",  nullptr};
+                                      "annotations",  "rosbag",      nullptr};
   return names;
 }
 

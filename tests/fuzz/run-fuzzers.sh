@@ -23,7 +23,7 @@ while [[ $# -gt 0 ]]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-all=(session_json tactile_csv poses_csv trials_csv wav project ply pcd mesh ground_truth camera result_ply annotations)
+all=(session_json tactile_csv poses_csv trials_csv wav project ply pcd mesh ground_truth camera result_ply annotations rosbag)
 [[ ${#targets[@]} -gt 0 ]] || targets=("${all[@]}")
 for t in "${targets[@]}"; do
   [[ " ${all[*]} " == *" $t "* ]] || { echo "no such target: $t (one of: ${all[*]})" >&2; exit 2; }
