@@ -594,8 +594,8 @@ Session importBag(const RosBag& bag, const BagImportMap& map, const BagProgress&
         l = *infoLayout;
       } else if (!ros.audio.infoTopic.empty()) {
         messageFail(bagName, m, "",
-                    "audio before any message of its info topic " + ros.audio.infoTopic +
-                        " (which gives its rate and format)");
+                    "its info topic " + ros.audio.infoTopic +
+                        " (which gives its rate and format) has no messages");
       }
       if (l.format != "mp3" && !(l.rate > 0))
         throw FileError(bagName, 0, "ros.audio.sample_rate",
@@ -799,10 +799,15 @@ Session importBag(const RosBag& bag, const BagImportMap& map, const BagProgress&
     markers.push_back(std::move(marker));
   };
 
+  // The info topic first, on its own: recorders latch it, and a bag may hold it after the first
+  // audio chunk (both at the same record time, or the info published late).
+  if (!ros.audio.infoTopic.empty()) {
+    bag.read({ros.audio.infoTopic}, onInfo);
+    topics.erase(std::remove(topics.begin(), topics.end(), ros.audio.infoTopic), topics.end());
+  }
   bag.read(
       topics,
       [&](const RosMessage& m) {
-        if (m.topic == ros.audio.infoTopic) onInfo(m);
         if (m.topic == ros.audio.topic) onAudio(m);
         if (oneTactileTopic) {
           const BagMap::Tactile& entry = ros.tactile.front();

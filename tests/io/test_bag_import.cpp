@@ -403,6 +403,23 @@ TEST(BagImportBuilt, AudioTactilePosesAndTrialsAgainstHandComputedValues) {
   EXPECT_DOUBLE_EQ(s.trials[0].actuateEnd, 3.0);
 }
 
+// A latched AudioInfo is often recorded after the first audio chunk (the same record time, or a
+// publisher that starts late): its layout applies to the whole stream all the same.
+TEST(BagImportBuilt, AnInfoTopicRecordedAfterTheFirstAudioChunkStillGivesTheLayout) {
+  SKIP_WITHOUT_ROSBAG();
+  Spec spec = baseSpec();
+  spec.connect("/mic_info", "audio_common_msgs/AudioInfo");
+  spec.add("/mic_info", kT0 + 2500000000LL,
+           {{"channels", 1}, {"sample_rate", 100}, {"sample_format", "S16LE"}, {"bitrate", 0},
+            {"coding_format", "wave"}});
+  json map = baseMap();
+  map["ros"]["audio"] = {{"topic", "/mic"}, {"info_topic", "/mic_info"}};
+  const Session s = importWith(writeBag(spec, scratchFolder()), map);
+  ASSERT_EQ(s.audio.samples.size(), 400u);
+  EXPECT_EQ(s.audio.sampleRate, 100.0);
+  EXPECT_EQ(s.audio.samples[250], static_cast<float>((2 * 1000 + 50) / 32768.0));
+}
+
 TEST(BagImportBuilt, ArraysAtDifferentTimesMergeIntoRowsHoldingTheLatestReading) {
   SKIP_WITHOUT_ROSBAG();
   Spec spec = baseSpec();
