@@ -26,3 +26,4 @@ actuate_add_gtest(test_cli_batch SOURCES CliTestSupport.cpp test_batch.cpp
 actuate_add_gtest(test_cli_import_bag SOURCES CliTestSupport.cpp test_import_bag_cli.cpp
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen NEEDS_CLI)
 target_compile_definitions(test_cli_import_bag PRIVATE ACTUATE_PYTHON="/usr/bin/python3")
+target_include_directories(test_cli_import_bag PRIVATE ${CMAKE_SOURCE_DIR})  # tests/RosbagTestSupport.h

@@ -4,19 +4,12 @@
 #include <cstdlib>
 
 #include "CliTestSupport.h"
+#include "tests/RosbagTestSupport.h"
 
 namespace actuate::test {
 
 namespace {
 
-bool havePythonRosbag() {
-  static const bool ok =
-      std::system(ACTUATE_PYTHON " -c 'import rosbag, genpy' >/dev/null 2>&1") == 0;
-  return ok;
-}
-
-#define SKIP_WITHOUT_ROSBAG()                                                   \
-  if (!havePythonRosbag()) GTEST_SKIP() << "python3-rosbag/python3-genpy missing"
 
 struct Recorded {
   fs::path bag, map;

@@ -24,6 +24,7 @@
 #include "io/BagImport.h"
 #include "io/SessionReader.h"
 #include "model/Error.h"
+#include "tests/RosbagTestSupport.h"
 #include "tests/gui/GuiTestSupport.h"
 
 namespace actuate {
@@ -72,10 +73,6 @@ with rw.open_bag(out) as bag:
             bag.write("/behavior/stage", rw.make("std_msgs/String", {"data": stage}), rw.ros_time(base + off))
 )PY";
 
-bool haveRosbag() {
-  static const bool have = QProcess::execute(ACTUATE_PYTHON, {"-c", "import rosbag, genpy"}) == 0;
-  return have;
-}
 
 fs::path writeBag(const fs::path& bag, int trials) {
   fs::create_directories(bag.parent_path());
@@ -101,8 +98,6 @@ const fs::path& bagB() {
 
 const std::vector<std::string> kArrays = {"f1", "f2", "f3", "palm"};
 
-#define SKIP_WITHOUT_ROSBAG() \
-  if (!haveRosbag()) GTEST_SKIP() << "python3-rosbag/python3-genpy missing: no bag to write"
 
 void openBag(ImportBagDialog& d, const fs::path& bag) {
   QSignalSpy opened(&d, &ImportBagDialog::bagOpened);

@@ -6,6 +6,7 @@
 // (tests/data/rosbag_writer.py specs) give the merge and TF composition against values computed
 // here, and the errors. Bags are written with Debian's python3-rosbag: without it the tests skip.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -18,6 +19,7 @@
 #include "model/EventDetector.h"
 #include "sim/SessionSimulator.h"
 #include "sim/ToolModel.h"
+#include "tests/RosbagTestSupport.h"
 
 using namespace actuate;
 using namespace actuate::test;
@@ -27,14 +29,6 @@ namespace {
 
 constexpr std::int64_t kT0 = 1712345678000000000;
 
-bool havePythonRosbag() {
-  static const bool ok =
-      std::system(ACTUATE_PYTHON " -c 'import rosbag, genpy' >/dev/null 2>&1") == 0;
-  return ok;
-}
-
-#define SKIP_WITHOUT_ROSBAG()                                                   \
-  if (!havePythonRosbag()) GTEST_SKIP() << "python3-rosbag/python3-genpy missing"
 
 void runPython(const std::string& script, const std::string& args) {
   const std::string cmd = std::string(ACTUATE_PYTHON) + " '" + ACTUATE_TEST_DATA_DIR + "/" +
@@ -47,7 +41,9 @@ std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 // A drill session of six trials, written directly (pcm16) and read back: what any reader sees.
 const fs::path& directFolder() {
   static const fs::path folder = [] {
-    const fs::path f = fs::path(ACTUATE_TEST_WORK_DIR) / "bag_import_direct";
+    // One per process: ctest runs each case in its own process, two at a time.
+    const fs::path f =
+        fs::path(ACTUATE_TEST_WORK_DIR) / ("bag_import_direct-" + std::to_string(::getpid()));
     fs::remove_all(f);
     SimulatorParams params;
     params.trials = 6;

@@ -16,6 +16,7 @@
 
 #include "io/RosBag.h"
 #include "model/Error.h"
+#include "tests/RosbagTestSupport.h"
 
 namespace fs = std::filesystem;
 using actuate::FileError;
@@ -47,11 +48,6 @@ const char* kTactileFrame =
 const char* kCell = "uint8 id\nfloat32[3] xyz\ntime touched\nTaxel[2] taxels\n";
 const char* kTaxel = "int8 level\nchar[] label\n";
 
-bool pythonRosbagAvailable() {
-  static const bool available =
-      std::system("\"" ACTUATE_PYTHON "\" -c \"import rosbag, genpy.dynamic\" > /dev/null 2>&1") == 0;
-  return available;
-}
 
 fs::path workDir() {
   const fs::path dir = fs::path(ACTUATE_TEST_WORK_DIR) / "rosbag";
@@ -152,7 +148,7 @@ struct Hex {
 class RosBagTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!pythonRosbagAvailable()) GTEST_SKIP() << ACTUATE_PYTHON " has no rosbag/genpy (python3-rosbag)";
+    SKIP_WITHOUT_ROSBAG();
   }
 };
 
