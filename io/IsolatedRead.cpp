@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <optional>
+#include <utility>
 
 #include "model/Error.h"
 
@@ -216,9 +217,14 @@ std::optional<std::string> runIsolatedOnce(
       while (buffer.size() - pos >= 9) {
         std::uint64_t size;
         std::memcpy(&size, buffer.data() + pos + 1, sizeof size);
-        if (buffer.size() - pos - 9 < size) break;
+        if (buffer.size() - pos - 9 < size) {
+          // A large result (a bag's messages) arrives in 64 KB reads: room for it all at once.
+          if (size < (std::uint64_t{1} << 36) && buffer.capacity() < pos + 9 + size)
+            buffer.reserve(pos + 9 + size);
+          break;
+        }
         const char tag = buffer[pos];
-        const std::string payload = buffer.substr(pos + 9, size);
+        std::string payload = buffer.substr(pos + 9, size);
         pos += 9 + size;
         if (tag == kProgress && payload.size() == sizeof(double)) {
           double f;
@@ -226,7 +232,7 @@ std::optional<std::string> runIsolatedOnce(
           lastFraction = f;
           if (options.progress && !options.progress(f)) cancelled = true;
         } else if (tag == kResult) {
-          result = payload;
+          result = std::move(payload);
           haveResult = true;
         } else if (tag == kError) {
           error = payload;
