@@ -133,7 +133,9 @@ TEST(Batch, SweepGivesWhatProcessWritesForEachPoint) {
                            .get<double>(),
                        std::stod(sigma));
       // The report's outputs name the final folder, not the temporary one it was written in.
-      for (const auto& o : readJson(theirs / "report.json")["outputs"])
+      // Held in a variable: a range-for over a member of a temporary reads freed memory.
+      const Json report = readJson(theirs / "report.json");
+      for (const auto& o : report["outputs"])
         EXPECT_EQ(fs::path(o["path"].get<std::string>()).parent_path(), theirs);
       // The ground-truth figures are evaluate's.
       const CliRun ev = runCli("evaluate " + quoted(mine) + " --json");
