@@ -3,6 +3,8 @@
 // broadband burst 0.5 s into each actuation stage), 100 Hz tactile with 96 cells, 100 Hz poses
 // of four arrays, one trial every 7 s.
 #include <cmath>
+#include <cstddef>
+#include <cstdlib>
 
 #include "model/Random.h"
 #include "model/Session.h"
@@ -67,6 +69,22 @@ inline Session makeLongSession(double seconds) {
       for (std::size_t c = 48 + 7; c < 48 + 17; ++c) s.tactile.values[i * 96 + c] += 60.0f;
   }
   return s;
+}
+
+// Hours of the long session: ACTUATE_BENCH_HOURS, default 1.
+inline double hoursFromEnv() {
+  const char* h = std::getenv("ACTUATE_BENCH_HOURS");
+  return h ? std::atof(h) : 1.0;
+}
+
+// What a loaded session holds: its samples, tactile values and times, and its poses (the data size
+// that bench_session_load and bench_memory report peak memory against).
+inline std::size_t sessionBytes(const Session& s) {
+  std::size_t bytes = s.audio.samples.size() * sizeof(float) +
+                      s.tactile.values.size() * sizeof(float) +
+                      s.tactile.times.size() * sizeof(double);
+  for (const auto& [name, track] : s.poses) bytes += track.size() * (sizeof(double) + sizeof(Pose));
+  return bytes;
 }
 
 }  // namespace actuate::bench

@@ -28,21 +28,10 @@
 namespace fs = std::filesystem;
 using namespace actuate;
 
+using actuate::bench::hoursFromEnv;
+using actuate::bench::sessionBytes;
+
 namespace {
-
-double hoursFromEnv() {
-  const char* h = std::getenv("ACTUATE_BENCH_HOURS");
-  return h ? std::atof(h) : 1.0;
-}
-
-// bench_session_load's measure of what a loaded session holds.
-std::size_t sessionBytes(const Session& s) {
-  std::size_t bytes = s.audio.samples.size() * sizeof(float) +
-                      s.tactile.values.size() * sizeof(float) +
-                      s.tactile.times.size() * sizeof(double);
-  for (const auto& [name, track] : s.poses) bytes += track.size() * (sizeof(double) + sizeof(Pose));
-  return bytes;
-}
 
 // Runs fn in a child; returns its peak RSS in MB (10^6 bytes) and what it wrote to the pipe.
 template <typename Fn>

@@ -21,21 +21,10 @@ namespace fs = std::filesystem;
 using namespace actuate;
 using actuate::bench::makeLongSession;
 
+using actuate::bench::hoursFromEnv;
+using actuate::bench::sessionBytes;
+
 namespace {
-
-double hoursFromEnv() {
-  const char* h = std::getenv("ACTUATE_BENCH_HOURS");
-  return h ? std::atof(h) : 1.0;
-}
-
-std::size_t sessionBytes(const Session& s) {
-  std::size_t bytes = s.audio.samples.size() * sizeof(float) +
-                      s.tactile.values.size() * sizeof(float) +
-                      s.tactile.times.size() * sizeof(double);
-  for (const auto& [name, track] : s.poses)
-    bytes += track.size() * (sizeof(double) + sizeof(Pose));
-  return bytes;
-}
 
 double peakRssMB() {
   rusage u{};
