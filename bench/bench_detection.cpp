@@ -3,6 +3,8 @@
 //  - BM_Spectrogram/<backend>/<threads>: the full spectrogram, FFTW or OpenCV's cv::dft.
 //  - BM_FftFloorDetectionFrames, BM_SpectrogramDetectionFrames/<threads>: the same over the frames
 //    the detection computes (each trial's audio background window and actuation stage, issue 18).
+//  - BM_SpectrogramDetectionBatches/<threads>: those frames computed as the detector computes them,
+//    32 trials at a time; BM_NonFiniteScan: the detector's scan of every sample for NaN and inf.
 //  - BM_FullDetection: spectrogram, backgrounds, sorted deviations, thresholds, clouds.
 //  - BM_ThresholdChange: re-detection after changing sigma, k and n (precomputation reused).
 #include <benchmark/benchmark.h>
@@ -134,6 +136,43 @@ void BM_SpectrogramDetectionFrames(benchmark::State& state) {
   state.counters["MB"] = computed * 256 * 4 / 1e6;
 }
 BENCHMARK(BM_SpectrogramDetectionFrames)->Arg(1)->Arg(2)->ArgNames({"threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same frames computed as the detector computes them (EventDetector::prepare): 32 trials'
+// ranges at a time, each batch's frames dropped before the next (so the memory is reused, not
+// faulted in again as BM_SpectrogramDetectionFrames's 99 MB are). The detector also scans the
+// whole recording once for non-finite samples first: BM_NonFiniteScan.
+void BM_SpectrogramDetectionBatches(benchmark::State& state) {
+  const Session& s = longSession();
+  SpectrogramParams p;
+  p.threads = static_cast<int>(state.range(0));
+  const auto& ranges = detectionRanges();
+  std::size_t computed = 0;
+  for (auto _ : state) {
+    computed = 0;
+    for (std::size_t b = 0; b < ranges.size(); b += 32) {
+      const std::vector<FrameRange> batch(ranges.begin() + static_cast<std::ptrdiff_t>(b),
+                                          ranges.begin() + static_cast<std::ptrdiff_t>(std::min(ranges.size(), b + 32)));
+      Spectrogram sp = computeSpectrogram(s.audio.samples, s.audio.sampleRate, p, batch, {}, false);
+      computed += sp.computedFrames();
+      benchmark::DoNotOptimize(sp.db.data());
+    }
+  }
+  state.counters["frames"] = static_cast<double>(computed);
+}
+BENCHMARK(BM_SpectrogramDetectionBatches)->Arg(1)->Arg(2)->ArgNames({"threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The detector's first step: no frame computed, every frame that holds a non-finite sample
+// flagged (a read of every sample: the report's frames_without_evidence covers the recording).
+void BM_NonFiniteScan(benchmark::State& state) {
+  const Session& s = longSession();
+  for (auto _ : state) {
+    Spectrogram flags = computeSpectrogram(s.audio.samples, s.audio.sampleRate, SpectrogramParams{},
+                                           std::vector<FrameRange>{});
+    benchmark::DoNotOptimize(flags.noEvidence.data());
+  }
+  state.counters["MB_read"] = s.audio.samples.size() * sizeof(float) / 1e6;
+}
+BENCHMARK(BM_NonFiniteScan)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FullDetection(benchmark::State& state) {
   const Session& s = longSession();

@@ -11,3 +11,6 @@ target_link_libraries(actuate_model PRIVATE ${PCL_LIBRARIES})
 # GCC 12 reports Eigen's SSE loads inside PCL's templates as out of bounds (a known false
 # positive for Eigen 3.4 with GCC 12); only these files instantiate them.
 set_source_files_properties(Registration.cpp Fpcs.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+# The spectrogram's per-frame loops (windowing, the non-finite check) want vectorizing, which
+# GCC's -O2 cost model declines for loops of unknown length.
+set_source_files_properties(Spectrogram.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")

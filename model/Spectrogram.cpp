@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <list>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <thread>
 
@@ -42,7 +44,9 @@ struct Layout {
   int frameLength, hop, fftSize, bins;
   std::vector<float> window;
   double windowEnergy;
-  std::vector<int> bandOf;     // FFT bin -> band
+  // Band b holds FFT bins [bandStart[b], bandStart[b+1]): contiguous, so a band's sum is a run
+  // of adds in a register (bins in increasing order, as a scatter into per-band sums would add them).
+  std::vector<int> bandStart;  // bins + 1 entries
   std::vector<float> bandInv;  // 1 / (FFT bins in band)
 };
 
@@ -104,8 +108,14 @@ class FftwTransformer : public FrameTransformer {
   void transform(float* in, int count, float* power) override {
     const int half = n_ / 2;
     for (int r = 0; r < count; ++r) {
-      std::copy(in + static_cast<std::size_t>(r) * n_, in + static_cast<std::size_t>(r + 1) * n_, in_);
-      fftwf_execute(plan_);
+      float* row = in + static_cast<std::size_t>(r) * n_;
+      // The new-array interface wants the planned array's alignment; a row without it is copied.
+      if (fftwf_alignment_of(row) == fftwf_alignment_of(in_)) {
+        fftwf_execute_dft_r2c(plan_, row, out_);
+      } else {
+        std::copy(row, row + n_, in_);
+        fftwf_execute(plan_);
+      }
       float* p = power + static_cast<std::size_t>(r) * (half + 1);
       for (int j = 0; j <= half; ++j) p[j] = out_[j][0] * out_[j][0] + out_[j][1] * out_[j][1];
     }
@@ -129,7 +139,9 @@ class FrameWorker {
     else
       fft_ = std::make_unique<FftwTransformer>(L.fftSize);
     const int half = L.fftSize / 2;
-    in_.assign(static_cast<std::size_t>(kBatch) * L.fftSize, 0.0f);
+    // FFTW's allocator: SIMD-aligned rows (fftSize * 4 bytes apart) go to FFTW without a copy.
+    in_.reset(fftwf_alloc_real(static_cast<std::size_t>(kBatch) * L.fftSize));
+    std::fill(in_.get(), in_.get() + static_cast<std::size_t>(kBatch) * L.fftSize, 0.0f);
     power_.resize(static_cast<std::size_t>(kBatch) * (half + 1));
     acc_.resize(static_cast<std::size_t>(L.bins));
   }
@@ -139,37 +151,52 @@ class FrameWorker {
     const Layout& L = L_;
     const int half = L.fftSize / 2;
     const float scale = static_cast<float>(1.0 / L.windowEnergy);
+    const float* window = L.window.data();
+    const auto len = static_cast<std::size_t>(L.frameLength);
     for (std::size_t f0 = begin; f0 < end && !cancelled; f0 += kBatch) {
       const int count = static_cast<int>(std::min<std::size_t>(kBatch, end - f0));
       for (int r = 0; r < count; ++r) {
         const float* src = samples.data() + (f0 + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.hop);
-        float* dst = in_.data() + static_cast<std::size_t>(r) * L.fftSize;
-        bool finite = true;
-        for (int i = 0; i < L.frameLength; ++i) {
-          finite = finite && std::isfinite(src[i]);
-          dst[i] = src[i] * L.window[static_cast<std::size_t>(i)];
+        float* dst = in_.get() + static_cast<std::size_t>(r) * L.fftSize;
+        // Two plain loops the compiler vectorizes (this file is built with -O3). A windowed sample
+        // is non-finite exactly when the sample is (|w| <= 1 cannot overflow; inf * 0 is NaN), so
+        // the check reads the windowed frame: its exponent bits all set.
+        for (std::size_t i = 0; i < len; ++i) dst[i] = src[i] * window[i];
+        std::uint32_t nonFinite = 0;
+        for (std::size_t i = 0; i < len; ++i) {
+          std::uint32_t bits;
+          std::memcpy(&bits, dst + i, sizeof bits);
+          nonFinite |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
         }
         // A non-finite sample: no spectrum. The frame is transformed as silence and flagged below.
-        if (!finite) std::fill(dst, dst + L.frameLength, 0.0f);
-        flags[f0 - begin + static_cast<std::size_t>(r)] = finite ? 0 : 1;
-        std::fill(dst + L.frameLength, dst + L.fftSize, 0.0f);  // zero padding
+        if (nonFinite) std::fill(dst, dst + len, 0.0f);
+        flags[f0 - begin + static_cast<std::size_t>(r)] = nonFinite ? 1 : 0;
+        std::fill(dst + len, dst + L.fftSize, 0.0f);  // zero padding
       }
-      fft_->transform(in_.data(), count, power_.data());
+      fft_->transform(in_.get(), count, power_.data());
       for (int r = 0; r < count; ++r) {
-        std::fill(acc_.begin(), acc_.end(), 0.0f);
         const float* p = power_.data() + static_cast<std::size_t>(r) * (half + 1);
-        for (int j = 0; j <= half; ++j) acc_[static_cast<std::size_t>(L.bandOf[static_cast<std::size_t>(j)])] += p[j];
-        float* out = db + (f0 - begin + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.bins);
-        // float log10: the double version made the logarithms cost more than the FFTs.
-        bool finite = true;
         for (int b = 0; b < L.bins; ++b) {
-          const auto i = static_cast<std::size_t>(b);
-          out[b] = 10.0f * std::log10(acc_[i] * L.bandInv[i] * scale + 1e-12f);
-          finite = finite && std::isfinite(out[b]);
+          float sum = 0.0f;
+          for (int j = L.bandStart[static_cast<std::size_t>(b)]; j < L.bandStart[static_cast<std::size_t>(b) + 1]; ++j)
+            sum += p[j];
+          acc_[static_cast<std::size_t>(b)] = sum * L.bandInv[static_cast<std::size_t>(b)] * scale + 1e-12f;
+        }
+        float* out = db + (f0 - begin + static_cast<std::size_t>(r)) * static_cast<std::size_t>(L.bins);
+        // Eigen's vectorized float log (within 2 ulp of std::log; one call per frame is a third of
+        // what 256 calls of log10f cost): 10 log10 x = (10 / ln 10) ln x. The same code for every
+        // frame, so the whole and the ranged spectrogram stay bit-identical.
+        Eigen::Map<Eigen::ArrayXf>(out, L.bins) =
+            Eigen::Map<const Eigen::ArrayXf>(acc_.data(), L.bins).log() * kDbPerNeper;
+        std::uint32_t nonFinite = 0;
+        for (int b = 0; b < L.bins; ++b) {
+          std::uint32_t bits;
+          std::memcpy(&bits, out + b, sizeof bits);
+          nonFinite |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
         }
         // Finite samples whose power overflows a float (beyond about 1e19) have no spectrum either.
         std::uint8_t& flag = flags[f0 - begin + static_cast<std::size_t>(r)];
-        if (!finite) flag = 1;
+        if (nonFinite) flag = 1;
         if (flag) std::fill(out, out + L.bins, kNoEvidenceDb);
       }
     }
@@ -177,9 +204,14 @@ class FrameWorker {
 
  private:
   static constexpr int kBatch = 128;
+  static constexpr float kDbPerNeper = 4.342944819032518f;  // 10 / ln 10
   const Layout& L_;
   std::unique_ptr<FrameTransformer> fft_;
-  std::vector<float> in_, power_, acc_;
+  struct FftwFree {
+    void operator()(float* p) const { fftwf_free(p); }
+  };
+  std::unique_ptr<float[], FftwFree> in_;
+  std::vector<float> power_, acc_;
 };
 
 Layout makeLayout(double sampleRate, const SpectrogramParams& params) {
@@ -199,14 +231,16 @@ Layout makeLayout(double sampleRate, const SpectrogramParams& params) {
   L.windowEnergy = 0;
   for (float w : L.window) L.windowEnergy += double(w) * w;
   const int half = L.fftSize / 2;
-  L.bandOf.resize(static_cast<std::size_t>(half + 1));
   std::vector<int> counts(static_cast<std::size_t>(L.bins), 0);
   for (int j = 0; j <= half; ++j) {
     // Band of frequency j*rate/N: floor(j * 2 * bins / N), the Nyquist bin into the last band.
+    // Non-decreasing in j, and fftSize >= 2*bins puts at least one bin in every band.
     const int b = std::min(L.bins - 1, static_cast<int>((static_cast<long long>(j) * 2 * L.bins) / L.fftSize));
-    L.bandOf[static_cast<std::size_t>(j)] = b;
     ++counts[static_cast<std::size_t>(b)];
   }
+  L.bandStart.assign(static_cast<std::size_t>(L.bins) + 1, 0);
+  for (int b = 0; b < L.bins; ++b)
+    L.bandStart[static_cast<std::size_t>(b) + 1] = L.bandStart[static_cast<std::size_t>(b)] + counts[static_cast<std::size_t>(b)];
   L.bandInv.resize(static_cast<std::size_t>(L.bins));
   for (int b = 0; b < L.bins; ++b) L.bandInv[static_cast<std::size_t>(b)] = 1.0f / counts[static_cast<std::size_t>(b)];
   return L;
