@@ -147,7 +147,9 @@ struct EventDetector::Cache {
   // Audio: per trial, the actuation stage's frames with their band deviations sorted.
   struct AudioTable {
     std::size_t firstFrame = 0, frames = 0;
-    std::vector<float> sorted;  // frames x bins (a frame without evidence: all -infinity)
+    // frames x bins, each row descending (a frame without evidence: all -infinity); frames x 1,
+    // the row's k-th largest, without keepSortedRows.
+    std::vector<float> sorted;
     bool shortBackground = false;
     // Offsets (from firstFrame) of the stage's frames with evidence, in order: the sequence the
     // rules run over (every frame when the audio is finite). Frames without evidence are left
@@ -163,8 +165,9 @@ struct EventDetector::Cache {
   // Tactile: per trial and array, the localization stage's samples.
   struct TactileTable {
     std::size_t firstSample = 0, samples = 0;
-    // samples x cells, each row descending. The unsorted deviations are not kept (they would
-    // double the table): a touch's confirming run recomputes its n rows (the same arithmetic).
+    // samples x cells, each row descending (samples x 1, the k-th largest, without
+    // keepSortedRows). The unsorted deviations are not kept (they would double the table): a
+    // touch's confirming run recomputes its n rows (the same arithmetic).
     std::vector<float> sorted;
     std::vector<float> atActuation;  // cells' deviations at actuate_start (empty if no sample)
     double actuationSampleTime = 0;
@@ -173,6 +176,9 @@ struct EventDetector::Cache {
   };
   std::optional<ChannelDetectorParams> tactileBackground;
   std::vector<std::vector<TactileTable>> tactile;  // [trial][array]
+  // Without keepSortedRows: the k each table row was reduced to (audio; tactile per array).
+  int audioK = 0;
+  std::vector<int> tactileK;
 
   Timings timings;
   Counters counters;
@@ -209,9 +215,15 @@ void EventDetector::prepare(const DetectionParams& params,
   Cache& c = *cache_;
   c.timings = {};
   const bool needSpectrogram = !c.spectrogramParams || !(*c.spectrogramParams == params.spectrogram);
+  const bool keep = options_.keepSortedRows;
+  // Without the sorted rows, a table answers for one k only.
+  std::vector<int> tactileK;
+  for (const auto& layout : session_.arrays) tactileK.push_back(effectiveK(params.tactile, layout.cellCount()));
+  const int audioK = effectiveK(params.audio, params.spectrogram.bins);
   const bool needAudio = needSpectrogram || !c.audioBackground ||
-                         !c.audioBackground->sameBackground(params.audio);
-  const bool needTactile = !c.tactileBackground || !c.tactileBackground->sameBackground(params.tactile);
+                         !c.audioBackground->sameBackground(params.audio) || (!keep && c.audioK != audioK);
+  const bool needTactile = !c.tactileBackground || !c.tactileBackground->sameBackground(params.tactile) ||
+                           (!keep && c.tactileK != tactileK);
   // Progress shares: the whole spectrogram dominates when it has to be computed; otherwise the
   // audio tables do (they compute their frames).
   const double specShare = needSpectrogram && options_.wholeSpectrogram ? 0.8 : 0.0;
@@ -248,6 +260,7 @@ void EventDetector::prepare(const DetectionParams& params,
     // thresholds need, so the spectrogram's frames are never all held at once (issue 18). A
     // background change computes them again; a threshold change or annotations do not.
     const std::vector<FrameRange> ranges = detectionFrames(S, params.audio);
+    std::vector<float> scratch(keep ? 0 : static_cast<std::size_t>(bins));  // a row, without keepSortedRows
     constexpr std::size_t kTrialsPerBatch = 32;
     for (std::size_t batch = 0; batch < nTrials; batch += kTrialsPerBatch) {
       const std::size_t batchEnd = std::min(nTrials, batch + kTrialsPerBatch);
@@ -289,17 +302,23 @@ void EventDetector::prepare(const DetectionParams& params,
         const ChannelBackground bg = makeBackground(
             b0, b1, bins, params.audio.stdFloor, [&](std::size_t r) { return F.frame(r); }, lost);
         tab.frames = s1 > b1 ? s1 - b1 : 0;
-        tab.sorted.resize(tab.frames * static_cast<std::size_t>(bins));
+        const std::size_t stride = keep ? static_cast<std::size_t>(bins) : 1;
+        tab.sorted.resize(tab.frames * stride);
         tab.evidence.reserve(tab.frames - tab.lostStage);
         for (std::size_t f = 0; f < tab.frames; ++f) {
-          float* row = tab.sorted.data() + f * static_cast<std::size_t>(bins);
+          float* row = keep ? tab.sorted.data() + f * stride : scratch.data();
           if (lost(b1 + f)) {  // no deviation at all, and no NaN for the sort
             std::fill(row, row + bins, -std::numeric_limits<float>::infinity());
-            continue;
+          } else {
+            tab.evidence.push_back(f);
+            deviations(F.frame(b1 + f), bg, bins, params.audio.twoSided, row);
+            if (keep) {
+              std::sort(row, row + bins, std::greater<float>());
+            } else {  // the value the sorted row would hold at k-1
+              std::nth_element(row, row + (audioK - 1), row + bins, std::greater<float>());
+            }
           }
-          tab.evidence.push_back(f);
-          deviations(F.frame(b1 + f), bg, bins, params.audio.twoSided, row);
-          std::sort(row, row + bins, std::greater<float>());
+          if (!keep) tab.sorted[f] = row[audioK - 1];
         }
       }
       if (!report(specShare + (1 - specShare) * 0.5 * batchEnd / nTrials)) throw Error("cancelled");
@@ -307,6 +326,7 @@ void EventDetector::prepare(const DetectionParams& params,
     S.noEvidenceFrames = 0;
     for (std::uint8_t flag : S.noEvidence) S.noEvidenceFrames += flag;
     c.audioBackground = params.audio;
+    c.audioK = keep ? 0 : audioK;
     ++c.counters.audioTables;
   }
 
@@ -339,11 +359,19 @@ void EventDetector::prepare(const DetectionParams& params,
         tab.background = makeBackground(b0, b1, cells, params.tactile.stdFloor, row);
         const ChannelBackground& bg = tab.background;
         tab.samples = s1 > b1 ? s1 - b1 : 0;
-        tab.sorted.resize(tab.samples * static_cast<std::size_t>(cells));
+        const std::size_t stride = keep ? static_cast<std::size_t>(cells) : 1;
+        const int k = tactileK[a];
+        tab.sorted.resize(tab.samples * stride);
+        std::vector<float> scratch(keep ? 0 : static_cast<std::size_t>(cells));
         for (std::size_t s = 0; s < tab.samples; ++s) {
-          float* srt = tab.sorted.data() + s * static_cast<std::size_t>(cells);
+          float* srt = keep ? tab.sorted.data() + s * stride : scratch.data();
           deviations(row(b1 + s), bg, cells, params.tactile.twoSided, srt);
-          std::sort(srt, srt + cells, std::greater<float>());
+          if (keep) {
+            std::sort(srt, srt + cells, std::greater<float>());
+          } else {
+            std::nth_element(srt, srt + (k - 1), srt + cells, std::greater<float>());
+            tab.sorted[s] = srt[k - 1];
+          }
         }
         if (actIndex < D.times.size()) {
           tab.atActuation.resize(static_cast<std::size_t>(cells));
@@ -355,6 +383,7 @@ void EventDetector::prepare(const DetectionParams& params,
         throw Error("cancelled");
     }
     c.tactileBackground = params.tactile;
+    c.tactileK = keep ? std::vector<int>{} : tactileK;
     ++c.counters.tactileTables;
   }
   c.timings.backgroundSeconds = secondsSince(t1);
@@ -364,6 +393,8 @@ void EventDetector::prepare(const DetectionParams& params,
 std::vector<std::uint32_t> EventDetector::audioCounts(std::size_t trial,
                                                      const DetectionParams& params) const {
   const Cache& c = *cache_;
+  if (!options_.keepSortedRows)
+    throw Error("audioCounts: this detector keeps only each frame's k-th deviation (keepSortedRows)");
   if (trial >= c.audio.size()) throw Error("audioCounts: no such trial (prepare first?)");
   const auto& at = c.audio[trial];
   const auto bins = static_cast<std::size_t>(c.spectrogram.bins);
@@ -377,6 +408,8 @@ std::vector<std::uint32_t> EventDetector::audioCounts(std::size_t trial,
 std::vector<std::uint32_t> EventDetector::tactileCounts(std::size_t trial, std::size_t array,
                                                        const DetectionParams& params) const {
   const Cache& c = *cache_;
+  if (!options_.keepSortedRows)
+    throw Error("tactileCounts: this detector keeps only each sample's k-th deviation (keepSortedRows)");
   if (trial >= c.tactile.size() || array >= c.tactile[trial].size())
     throw Error("tactileCounts: no such trial or array (prepare first?)");
   const auto& tab = c.tactile[trial][array];
@@ -546,9 +579,10 @@ DetectionResult EventDetector::detect(const DetectionParams& params, const Annot
     // stage, so a frame without evidence neither deviates nor ends a run.
     const std::size_t rows = at.evidence.size();
     const auto frameOf = [&](std::size_t r) { return at.firstFrame + at.evidence[r]; };
-    auto frameDeviates = [&](std::size_t r) {
-      return at.sorted[at.evidence[r] * bins + static_cast<std::size_t>(out.audioK - 1)] >= sigmaA;
-    };
+    // A row's k-th largest deviation: in the sorted row, or all the row keeps.
+    const bool keep = options_.keepSortedRows;
+    const std::size_t stride = keep ? bins : 1, col = keep ? static_cast<std::size_t>(out.audioK - 1) : 0;
+    auto frameDeviates = [&](std::size_t r) { return at.sorted[at.evidence[r] * stride + col] >= sigmaA; };
     td.audioRule = params.audioRule;
     if (params.audioRule == AudioRule::Transient) {
       if (const auto w = firstWindow(rows, params.transient.n, params.transient.m, frameDeviates)) {
@@ -580,9 +614,9 @@ DetectionResult EventDetector::detect(const DetectionParams& params, const Annot
       const std::size_t ucells = static_cast<std::size_t>(cells);
       if (tab.firstSample < session_.tactile.times.size())
         touch.firstSampleTime = session_.tactile.times[tab.firstSample];
-      const auto trun = firstRun(tab.samples, params.tactile.n, [&](std::size_t s) {
-        return tab.sorted[s * ucells + static_cast<std::size_t>(k - 1)] >= sigmaT;
-      });
+      const std::size_t tstride = keep ? ucells : 1, tcol = keep ? static_cast<std::size_t>(k - 1) : 0;
+      const auto trun = firstRun(tab.samples, params.tactile.n,
+                                 [&](std::size_t s) { return tab.sorted[s * tstride + tcol] >= sigmaT; });
       if (!trun) continue;
       touch.touched = true;
       touch.time = session_.tactile.times[tab.firstSample + *trun];

@@ -203,6 +203,13 @@ struct EventDetectorOptions {
   // the recording, computed once and kept, as before; the detection is identical either way
   // (tests/detect/test_spectrogram_ranges.cpp), this is the reference it is checked against.
   bool wholeSpectrogram = false;
+  // true (the default): every row of the tables keeps all its deviations sorted, so any k and
+  // sigma re-detect by lookup, and audioCounts/tactileCounts work (the workbench's sliders and
+  // plots). false: each row keeps only its k-th largest deviation, for the k of the last
+  // prepare(), which is all detect() reads: a one-shot detection (actuate-cli) holds 1/256 of
+  // an hour's 78 MB audio table and 1/24 of its tactile one. The detection is the same either way;
+  // a change of k prepares the tables again, and audioCounts/tactileCounts throw Error.
+  bool keepSortedRows = true;
 };
 
 class EventDetector {
@@ -232,7 +239,8 @@ class EventDetector {
 
   // Per sample of a trial's searched stage, how many channels deviate by at least sigma (what
   // the GUI plots against the k line). Separate from detect(): they cost a binary search per
-  // sample, several times the detection itself. Need a prepare()d detector.
+  // sample, several times the detection itself. Need a prepare()d detector that keeps its
+  // sorted rows (EventDetectorOptions::keepSortedRows); otherwise they throw Error.
   std::vector<std::uint32_t> audioCounts(std::size_t trial, const DetectionParams& params) const;
   std::vector<std::uint32_t> tactileCounts(std::size_t trial, std::size_t array,
                                            const DetectionParams& params) const;

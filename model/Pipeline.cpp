@@ -36,9 +36,9 @@ std::vector<Eigen::Vector3d> transformPoints(const std::vector<CloudPoint>& poin
   return out;
 }
 
-Pipeline::Pipeline(const Session& session, PointCloud modelCloud)
+Pipeline::Pipeline(const Session& session, PointCloud modelCloud, EventDetectorOptions detectorOptions)
     : session_(session), model_(std::move(modelCloud)),
-      detector_(std::make_unique<EventDetector>(session)) {
+      detector_(std::make_unique<EventDetector>(session, detectorOptions)) {
   // Without a model (the format makes it optional) detection still runs; registration and
   // density refuse (requireModel). A model with points must be a valid target.
   if (!model_.points.empty()) registrationEngine_.setTarget(model_);

@@ -52,8 +52,9 @@ class Pipeline {
   // Keeps a reference to the session; the model cloud is copied. An empty model cloud (a session
   // without a model) is accepted: detect() works, registerEvents() and density() throw Error
   // ("no model points"). A model cloud with points must be a valid registration target (at least
-  // 3 points, all finite), or this throws Error.
-  Pipeline(const Session& session, PointCloud modelCloud);
+  // 3 points, all finite), or this throws Error. The detector is made with detectorOptions
+  // (a one-shot run needs no sorted rows: EventDetectorOptions::keepSortedRows).
+  Pipeline(const Session& session, PointCloud modelCloud, EventDetectorOptions detectorOptions = {});
   ~Pipeline();
 
   // Detection with the annotations set by setAnnotations (none by default).

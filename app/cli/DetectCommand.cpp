@@ -39,7 +39,9 @@ void addDetectCommand(CLI::App& app) {
     const Annotations annotations =
         opt->annotations.empty() ? Annotations{} : readAnnotationsFor(opt->annotations, session);
     const auto t1 = std::chrono::steady_clock::now();
-    EventDetector detector(session);
+    EventDetectorOptions oneShot;  // one detection: no sorted rows kept (EventDetector.h)
+    oneShot.keepSortedRows = false;
+    EventDetector detector(session, oneShot);
     ProgressReporter progress("detect", opt->quiet);
     const DetectionResult result = detector.detect(params, annotations, std::ref(progress));
     for (const auto& w : result.warnings) std::cerr << "warning: " << w << "\n";

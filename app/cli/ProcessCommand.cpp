@@ -172,7 +172,11 @@ void runProcess(const ProcessOptions& opt) {
 
   std::unique_ptr<Pipeline> pipeline;
   try {
-    pipeline = std::make_unique<Pipeline>(session, model.cloud);
+    // One detection, no slider: the tables keep each row's k-th deviation only (issue 18: an
+    // hour's sorted audio rows are 78 MB).
+    EventDetectorOptions oneShot;
+    oneShot.keepSortedRows = false;
+    pipeline = std::make_unique<Pipeline>(session, model.cloud, oneShot);
   } catch (const Error& e) {  // too few or non-finite points: say which file
     throw FileError(modelPath.string(), 0, "", e.what());
   }

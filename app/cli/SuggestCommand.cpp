@@ -68,7 +68,9 @@ std::vector<NextTouch> recompute(const fs::path& dir, const TransformRecord& rec
   readOptions.audioBackground = params.detection.audio.backgroundSeconds;
   const Session session = readSession(sessionDir, readOptions);
   const LoadedModel model = loadModel(modelPath, loadOptions);
-  Pipeline pipeline(session, model.cloud);
+  EventDetectorOptions oneShot;  // one detection: no sorted rows kept (EventDetector.h)
+  oneShot.keepSortedRows = false;
+  Pipeline pipeline(session, model.cloud, oneShot);
   const DetectionResult& detection = pipeline.detect(params.detection);
   std::vector<std::string> arrays = session.localizationArrays;
   if (arrays.empty() && !session.actuationArray.empty()) arrays.push_back(session.actuationArray);

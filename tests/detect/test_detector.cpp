@@ -63,15 +63,24 @@ TEST(AudioDetector, NIsAdjustable) {
   EXPECT_TRUE(detector.detect(p).trials[0].actuated);
 }
 
+// The detector with its sorted rows (the workbench's) and with each row's k-th deviation only
+// (actuate-cli's, EventDetectorOptions::keepSortedRows): the boundaries below hold for both.
+EventDetectorOptions withSortedRows(bool keep) {
+  EventDetectorOptions o;
+  o.keepSortedRows = keep;
+  return o;
+}
+
 TEST(AudioDetector, KBoundary) {
+  for (const bool keep : {true, false})
   for (int raised : {85, 86, 87}) {
     Session s = oneTrial();
     raiseBands(s, bandRange(20, raised), 10.0, static_cast<std::size_t>(2.5 * kExactRate),
                static_cast<std::size_t>(3.0 * kExactRate));
-    EventDetector detector(s);
+    EventDetector detector(s, withSortedRows(keep));
     const DetectionResult r = detector.detect(exactParams());
     EXPECT_EQ(r.audioK, 86);  // ceil(256 / 3), the paper's 86
-    EXPECT_EQ(r.trials[0].actuated, raised >= 86) << raised << " bands";
+    EXPECT_EQ(r.trials[0].actuated, raised >= 86) << raised << " bands, sorted rows " << keep;
     if (raised >= 86) {
       EXPECT_NEAR(r.trials[0].actuationTime, 2.5, 2.0 * H / kExactRate);
     }
@@ -84,17 +93,27 @@ TEST(AudioDetector, SigmaBoundary) {
   Session s = oneTrial();
   raiseBands(s, bandRange(10, 120), 3.0, static_cast<std::size_t>(2.5 * kExactRate),
              static_cast<std::size_t>(3.0 * kExactRate));
-  EventDetector detector(s);
-  DetectionParams p = exactParams();
-  p.audio.stdFloor = 1.0;
-  p.audio.sigma = 2.9;
-  EXPECT_TRUE(detector.detect(p).trials[0].actuated);
-  p.audio.sigma = 3.1;
-  EXPECT_FALSE(detector.detect(p).trials[0].actuated);
-  // One-sided: a drop in level is no event, a rise is.
-  p.audio.sigma = 2.5;
-  p.audio.twoSided = false;
-  EXPECT_TRUE(detector.detect(p).trials[0].actuated);
+  for (const bool keep : {true, false}) {
+    EventDetector detector(s, withSortedRows(keep));
+    DetectionParams p = exactParams();
+    p.audio.stdFloor = 1.0;
+    p.audio.sigma = 2.9;
+    EXPECT_TRUE(detector.detect(p).trials[0].actuated) << keep;
+    p.audio.sigma = 3.1;
+    EXPECT_FALSE(detector.detect(p).trials[0].actuated) << keep;
+    // 120 bands raised: k = 120 still sees them, k = 121 does not (a k change, same tables
+    // with sorted rows, new ones without).
+    p.audio.sigma = 2.9;
+    p.audio.k = 120;
+    EXPECT_TRUE(detector.detect(p).trials[0].actuated) << keep;
+    p.audio.k = 121;
+    EXPECT_FALSE(detector.detect(p).trials[0].actuated) << keep;
+    p.audio.k = 0;
+    // One-sided: a drop in level is no event, a rise is.
+    p.audio.sigma = 2.5;
+    p.audio.twoSided = false;
+    EXPECT_TRUE(detector.detect(p).trials[0].actuated) << keep;
+  }
 }
 
 TEST(AudioDetector, OneSidedIgnoresQuieterFrames) {
@@ -190,27 +209,37 @@ TEST(TactileDetector, KAndNBoundaries) {
     std::size_t samples;
     bool touch;
   };
+  for (const bool keep : {true, false})
   for (const Case& c : {Case{8, 5, true}, Case{7, 5, false}, Case{8, 4, false}, Case{24, 30, true}}) {
     Session s = oneTrial();
     std::vector<int> cells(static_cast<std::size_t>(c.cells));
     std::iota(cells.begin(), cells.end(), 0);
     pressCells(s, cells, 10.0f, 150, c.samples);
-    EventDetector detector(s);
+    EventDetector detector(s, withSortedRows(keep));
     const DetectionResult r = detector.detect(exactParams());
     const ArrayTouch& t = r.trials[0].touches[0];
-    EXPECT_EQ(t.touched, c.touch) << c.cells << " cells, " << c.samples << " samples";
+    EXPECT_EQ(t.touched, c.touch) << c.cells << " cells, " << c.samples << " samples, sorted rows " << keep;
     if (c.touch) {
       EXPECT_NEAR(t.time, 1.50, 1e-9);
-      // Localization starts at sample 100; the pressed samples count exactly c.cells.
-      const auto counts = detector.tactileCounts(0, 0, exactParams());
-      EXPECT_EQ(counts[49], 0);
-      EXPECT_EQ(counts[50], c.cells);
+      if (keep) {  // Localization starts at sample 100; the pressed samples count exactly c.cells.
+        const auto counts = detector.tactileCounts(0, 0, exactParams());
+        EXPECT_EQ(counts[49], 0);
+        EXPECT_EQ(counts[50], c.cells);
+      }
       EXPECT_EQ(t.cells.size(), static_cast<std::size_t>(c.cells));
       ASSERT_EQ(r.clouds.tactile.size(), 1u);
       EXPECT_EQ(r.clouds.tactile[0].trial, 0);
       EXPECT_EQ(r.clouds.tactile[0].array, 0);
     } else {
       EXPECT_TRUE(r.clouds.tactile.empty());
+    }
+    // k = the cells pressed still touches, one more does not (24 of 24 has no more).
+    if (c.touch && c.cells < 24) {
+      DetectionParams p = exactParams();
+      p.tactile.k = c.cells + 1;
+      EXPECT_FALSE(detector.detect(p).trials[0].touches[0].touched) << c.cells << " cells, k + 1, " << keep;
+      p.tactile.k = c.cells;
+      EXPECT_TRUE(detector.detect(p).trials[0].touches[0].touched) << c.cells << " cells, k = cells, " << keep;
     }
   }
 }

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <tuple>
 
+#include "model/Error.h"
 #include "model/EventDetector.h"
 #include "model/Random.h"
 #include "model/TrialTimeline.h"
@@ -180,14 +182,16 @@ void expectSamePoints(const std::vector<CloudPoint>& a, const std::vector<CloudP
   }
 }
 
+// counts: also compare the per-frame counts (both detectors keep their sorted rows).
 void expectSameDetection(const EventDetector& dA, const DetectionResult& a, const EventDetector& dB,
                          const DetectionResult& b, const DetectionParams& p, const Session& s,
-                         const std::string& w) {
+                         const std::string& w, bool counts = true) {
   EXPECT_EQ(a.audioK, b.audioK) << w;
   EXPECT_EQ(a.warnings, b.warnings) << w;
   ASSERT_EQ(a.trials.size(), b.trials.size()) << w;
   for (std::size_t t = 0; t < a.trials.size(); ++t) {
     expectSameTrial(a.trials[t], b.trials[t], w + ", trial " + std::to_string(t));
+    if (!counts) continue;
     EXPECT_EQ(dA.audioCounts(t, p), dB.audioCounts(t, p)) << w << ", trial " << t;
     for (std::size_t arr = 0; arr < s.arrays.size(); ++arr)
       EXPECT_EQ(dA.tactileCounts(t, arr, p), dB.tactileCounts(t, arr, p)) << w << ", trial " << t;
@@ -357,4 +361,44 @@ TEST(SpectrogramRanges, TimelineSpectrogramIsTheWholeSpectrogramsSlice) {
     }
   // The timeline kept none of the frames it streamed (the LRU is bounded), nor did the detector.
   EXPECT_EQ(ranged.spectrogram().computedFrames(), 0u);
+}
+
+// actuate-cli's detectors keep each row's k-th deviation only (keepSortedRows = false): the same
+// detection as the sorted rows give, through every parameter set in turn; a change of k (audio
+// or tactile) builds the tables again, a change of sigma or n does not.
+TEST(SpectrogramRanges, OneShotTablesDetectAsTheSortedRowsDo) {
+  EventDetectorOptions oneShot;
+  oneShot.keepSortedRows = false;
+  for (const auto& [tool, seed, dropouts] :
+       {std::tuple{"drill", 5, false}, std::tuple{"stapler", 6, true}, std::tuple{"flashlight", 7, false}}) {
+    const Session s = simulated(tool, static_cast<std::uint64_t>(seed), dropouts);
+    EventDetector compact(s, oneShot);
+    auto sets = parameterSets();
+    DetectionParams tactileK;
+    tactileK.tactile.k = 5;  // 5 of 24 cells, not ceil(24/3)
+    tactileK.tactile.sigma = 2.0;
+    sets.emplace_back("tactile k 5", tactileK);
+    sets.emplace_back("defaults again", DetectionParams{});
+    int touched = 0, actuated = 0;
+    for (const auto& [name, p] : sets) {
+      const std::string w = std::string(tool) + " seed " + std::to_string(seed) + ", " + name;
+      EventDetector sorted(s);
+      const DetectionResult expected = sorted.detect(p);
+      expectSameDetection(compact, compact.detect(p), sorted, expected, p, s, w, false);
+      for (const TrialDetection& td : expected.trials) {
+        actuated += td.actuated ? 1 : 0;
+        for (const ArrayTouch& t : td.touches) touched += t.touched ? 1 : 0;
+      }
+    }
+    // The comparison is not of empty detections.
+    EXPECT_GT(actuated, 20) << tool;
+    EXPECT_GT(touched, 40) << tool;
+    // Audio tables: defaults, k 60 (thresholds), k 86 again (transient), the three
+    // backgrounds, 128 bins, and 256 bins again (the tactile k 5 set, whose audio parameters
+    // the last set shares).
+    EXPECT_EQ(compact.counters().audioTables, 8) << tool;
+    EXPECT_EQ(compact.counters().tactileTables, 3) << tool << ": defaults, k 5, defaults";
+    EXPECT_THROW(compact.audioCounts(0, DetectionParams{}), actuate::Error);
+    EXPECT_THROW(compact.tactileCounts(0, 0, DetectionParams{}), actuate::Error);
+  }
 }
