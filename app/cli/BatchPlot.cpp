@@ -12,6 +12,7 @@
 #include <vtkPlotPoints.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkStringArray.h>
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
@@ -26,7 +27,7 @@ namespace actuate {
 
 void renderLinePlot(const std::string& title, const std::string& xLabel, const std::string& yLabel,
                     std::vector<PlotSeries> series, const std::filesystem::path& png, int width,
-                    int height) {
+                    int height, const std::vector<std::string>& xCategories) {
   requireDisplay();  // VTK aborts without one
   // Colour-blind-safe (Okabe-Ito), cycled.
   static const unsigned char colors[][3] = {{0, 114, 178},  {230, 159, 0}, {0, 158, 115},
@@ -44,6 +45,20 @@ void renderLinePlot(const std::string& title, const std::string& xLabel, const s
   chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(xLabel);
   chart->GetAxis(vtkAxis::LEFT)->SetTitle(yLabel);
   chart->SetShowLegend(series.size() > 1);
+  const bool categorical = !xCategories.empty();
+  if (categorical) {
+    vtkAxis* axis = chart->GetAxis(vtkAxis::BOTTOM);
+    vtkNew<vtkDoubleArray> positions;
+    vtkNew<vtkStringArray> labels;
+    for (std::size_t i = 0; i < xCategories.size(); ++i) {
+      positions->InsertNextValue(static_cast<double>(i));
+      labels->InsertNextValue(xCategories[i]);
+    }
+    axis->SetCustomTickPositions(positions, labels);
+    // Half a category of margin each side, so the outer markers are not on the frame.
+    axis->SetBehavior(vtkAxis::FIXED);
+    axis->SetRange(-0.5, static_cast<double>(xCategories.size()) - 0.5);
+  }
   std::vector<vtkSmartPointer<vtkTable>> tables;  // the plots hold them by reference
   for (std::size_t s = 0; s < series.size(); ++s) {
     PlotSeries& ps = series[s];
@@ -61,7 +76,7 @@ void renderLinePlot(const std::string& title, const std::string& xLabel, const s
     table->AddColumn(x);
     table->AddColumn(y);
     tables.push_back(table);
-    vtkPlot* line = chart->AddPlot(vtkChart::LINE);
+    vtkPlot* line = chart->AddPlot(categorical ? vtkChart::POINTS : vtkChart::LINE);
     line->SetInputData(table, 0, 1);
     const unsigned char* c = colors[s % (sizeof colors / sizeof colors[0])];
     line->SetColor(c[0], c[1], c[2], 255);

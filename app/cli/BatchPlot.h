@@ -13,9 +13,12 @@ struct PlotSeries {
 };
 
 // One chart, a line with markers per series (sorted by x), written atomically to `png`.
-// Throws Error without a display.
+// With xCategories (a swept value that is not a number: a method, a rule), each x is an index
+// into them, the axis is labelled with their names, and the series are markers without lines
+// (the categories have no order to draw a line along). Throws Error without a display.
 void renderLinePlot(const std::string& title, const std::string& xLabel, const std::string& yLabel,
                     std::vector<PlotSeries> series, const std::filesystem::path& png,
-                    int width = 640, int height = 400);
+                    int width = 640, int height = 400,
+                    const std::vector<std::string>& xCategories = {});
 
 }  // namespace actuate

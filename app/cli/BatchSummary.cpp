@@ -196,15 +196,30 @@ SummaryFiles writeBatchSummary(const fs::path& dir, bool plots) {
   result.rows = rows.size();
   std::string plotHtml;
 #ifdef ACTUATE_HAVE_RENDER
-  // One plot per swept key (numeric values only) and figure: a line per session and per value of
-  // the other keys, against the swept value.
+  // One plot per swept key and figure: a line per session and per value of the other keys,
+  // against the swept value. A key with a value that is not a number (a method, a rule, a
+  // switch) is plotted by category: its values in the order the sweep gave them.
   if (plots) {
     for (const std::string& key : sweepKeys) {
+      std::vector<std::string> categories;
+      bool numeric = true;
+      for (const Row& r : rows)
+        if (r.sweep.contains(key)) numeric = numeric && r.sweep[key].is_number();
+      if (!numeric)
+        for (const Row& r : rows)
+          if (r.sweep.contains(key)) {
+            const std::string v = cellText(r.sweep[key]);
+            if (std::find(categories.begin(), categories.end(), v) == categories.end()) categories.push_back(v);
+          }
+      const auto xOf = [&](const Json& v) {
+        if (numeric) return v.get<double>();
+        return static_cast<double>(std::find(categories.begin(), categories.end(), cellText(v)) - categories.begin());
+      };
       for (const std::string& figure : plottedFigures()) {
         if (std::find(columns.begin(), columns.end(), figure) == columns.end()) continue;
         std::map<std::string, PlotSeries> series;
         for (const Row& r : rows) {
-          if (!r.sweep.contains(key) || !r.sweep[key].is_number()) continue;
+          if (!r.sweep.contains(key)) continue;
           const Json y = value(r, figure);
           if (!y.is_number() && !y.is_boolean()) continue;
           std::string name = r.session;
@@ -212,7 +227,7 @@ SummaryFiles writeBatchSummary(const fs::path& dir, bool plots) {
             if (it.key() != key) name += " " + it.key() + "=" + cellText(it.value());
           PlotSeries& s = series[name];
           s.name = name;
-          s.x.push_back(r.sweep[key].get<double>());
+          s.x.push_back(xOf(r.sweep[key]));
           s.y.push_back(y.is_boolean() ? (y.get<bool>() ? 1.0 : 0.0) : y.get<double>());
         }
         if (series.empty()) continue;
@@ -220,9 +235,15 @@ SummaryFiles writeBatchSummary(const fs::path& dir, bool plots) {
         for (auto& [n, s] : series) list.push_back(s);
         const fs::path png = dir / "plots" / (key + "--" + figure + ".png");
         fs::create_directories(png.parent_path());
-        renderLinePlot(figure + " against " + key, key, figure, list, png);
+        renderLinePlot(figure + " against " + key, key, figure, list, png, 640, 400, categories);
+        std::string against = key;
+        if (!categories.empty()) {
+          against += " (";
+          for (std::size_t i = 0; i < categories.size(); ++i) against += (i ? ", " : "") + categories[i];
+          against += ")";
+        }
         plotHtml += "<figure><img src=\"" + html(fs::relative(png, dir).string()) + "\" alt=\"" +
-                    html(figure) + "\"><figcaption>" + html(figure) + " against " + html(key) +
+                    html(figure) + "\"><figcaption>" + html(figure) + " against " + html(against) +
                     "</figcaption></figure>\n";
         ++result.plots;
       }

@@ -450,5 +450,25 @@ TEST(Batch, SnapshotsAndPlotsWhenRenderingIsThere) {
   }
 }
 
+// A sweep whose values are not numbers (here the audio rule) is plotted by category, its values
+// in the sweep's order on the axis.
+TEST(Batch, ASweepOfNamesIsPlottedByCategory) {
+  if (runCli("render --help").exitCode != 0) GTEST_SKIP() << "actuate-cli built without rendering";
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X display (the suite runs under xvfb-run)";
+  const fs::path out = testFolder() / "out";
+  const CliRun run = runCli("batch " + quoted(sessionA()) +
+                            " --sweep detection.audio_rule=transient,paper --out " + quoted(out));
+  ASSERT_EQ(run.exitCode, 0) << run.err;
+  const std::string html = readText(out / "summary.html");
+  for (const char* figure : {"actuated", "touches", "detection.actuation.recall"}) {
+    const std::string png = std::string("plots/detection.audio_rule--") + figure + ".png";
+    EXPECT_EQ(readText(out / png).substr(0, 8), "\x89PNG\r\n\x1a\n") << png;
+    EXPECT_NE(html.find("<img src=\"" + png + "\""), std::string::npos) << png;
+    EXPECT_NE(html.find(std::string(figure) + " against detection.audio_rule (transient, paper)</figcaption>"),
+              std::string::npos)
+        << figure;
+  }
+}
+
 }  // namespace
 }  // namespace actuate::test
