@@ -243,9 +243,10 @@ void TrialPanel::refill() {
     QString truth;
     if (session->groundTruth && i < session->groundTruth->trials.size()) {
       const auto& g = session->groundTruth->trials[i];
-      QString touched;
-      for (const auto& n : g.touched) touched += (touched.isEmpty() ? "" : ",") + QString::fromStdString(n);
-      truth = QString(g.actuated ? "yes" : "no") + (touched.isEmpty() ? "" : ": " + touched);
+      QString truthTouched;
+      for (const auto& n : g.touched)
+        truthTouched += (truthTouched.isEmpty() ? "" : ",") + QString::fromStdString(n);
+      truth = QString(g.actuated ? "yes" : "no") + (truthTouched.isEmpty() ? "" : ": " + truthTouched);
     }
     row << textItem(truth);
     // Which values are the researcher's, and whether the detector now disagrees with them.
