@@ -1,9 +1,12 @@
 // Peak memory of detection and of `actuate-cli process` on a one-hour session (issue 18), against
 // the data the loaded session holds (bench_session_load's data_MB). Each row runs in a child
 // process, so its peak RSS (wait4's ru_maxrss) is that run's alone:
-//  - BM_DetectionPeakRss/whole:0: read the session, detect with the defaults; the detector
-//    computes only the frames it reads (EventDetector's default).
-//  - BM_DetectionPeakRss/whole:1: the same with every frame computed (as before issue 18).
+//  - BM_DetectionPeakRss/whole:0/sorted:1: read the session, detect with the defaults; the
+//    detector computes only the frames it reads (EventDetector's default) and keeps its sorted
+//    rows (the workbench's detector).
+//  - BM_DetectionPeakRss/whole:0/sorted:0: the same keeping each row's k-th deviation only
+//    (actuate-cli's detector, EventDetectorOptions::keepSortedRows = false).
+//  - BM_DetectionPeakRss/whole:1/sorted:1: every frame computed and kept (as before issue 18).
 //  - BM_ProcessPeakRss: `actuate-cli process SESSION --model drill.ply --seed-transform identity`
 //    (detection, registration, density, every file written).
 // Counters: peak_rss_MB, data_MB, rss_over_data, spectrogram_MB (the detector's computed frames).
@@ -73,12 +76,14 @@ fs::path ensureSession(double hours) {
 
 void BM_DetectionPeakRss(benchmark::State& state) {
   const fs::path dir = ensureSession(hoursFromEnv());
-  const bool whole = state.range(0) != 0;
+  EventDetectorOptions options;
+  options.wholeSpectrogram = state.range(0) != 0;
+  options.keepSortedRows = state.range(1) != 0;
   std::pair<double, std::vector<double>> r;
   for (auto _ : state) {
     r = inChild([&] {
       const Session s = readSession(dir);
-      EventDetector detector(s, EventDetectorOptions{whole});
+      EventDetector detector(s, options);
       const DetectionResult result = detector.detect(DetectionParams{});
       const Spectrogram& S = detector.spectrogram();
       return std::vector<double>{double(sessionBytes(s)),
@@ -93,7 +98,9 @@ void BM_DetectionPeakRss(benchmark::State& state) {
   state.counters["spectrogram_MB"] = r.second.at(1) / 1e6;
   state.counters["A_plus"] = r.second.at(2);
 }
-BENCHMARK(BM_DetectionPeakRss)->Arg(0)->Arg(1)->ArgNames({"whole"})->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_DetectionPeakRss)
+    ->Args({0, 1})->Args({0, 0})->Args({1, 1})
+    ->ArgNames({"whole", "sorted"})->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_ProcessPeakRss(benchmark::State& state) {
   const fs::path dir = ensureSession(hoursFromEnv());

@@ -11,7 +11,9 @@
 //    holds at least one FFT bin), and transformed; the power of FFT bin j (frequency j*rate/fftSize,
 //    j = 0..fftSize/2) is |X_j|^2 / sum(w^2).
 //  - band b (b = 0..bins-1) covers [b, b+1) * (rate/2) / bins Hz; the last band also takes the
-//    Nyquist bin. Its value is 10*log10(mean power of the FFT bins in it + 1e-12), in dB.
+//    Nyquist bin. Its value is 10*log10(mean power of the FFT bins in it + 1e-12), in dB,
+//    computed as (10 / ln 10) ln with Eigen's vectorized float log (within 3.1e-5 dB of
+//    10*log10f; docs/detection.md, "Memory").
 //  - a frame that holds a non-finite sample (NaN, +-inf: a float WAV's dropout marker) or whose
 //    power overflows a float (samples beyond about 1e19) has no spectrum: it is flagged in
 //    `noEvidence` and each of its bands reads kNoEvidenceDb (the -120 dB floor, so a view draws
