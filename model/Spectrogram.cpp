@@ -289,22 +289,22 @@ const FrameSpan* spanOf(const std::vector<FrameSpan>& spans, std::size_t f) {
 }
 
 // Flags every frame that holds a non-finite sample (frames outside the spans are not
-// transformed, so this is all they can be flagged for). A block's sum of x*0 is NaN exactly
-// when it holds a non-finite sample, and it vectorizes: the blocks without one cost a read.
+// transformed, so this is all they can be flagged for). A sample is non-finite exactly when its
+// exponent bits are all set; the block's check is an OR of that test, which vectorizes: the
+// blocks without one cost a read.
 void flagNonFiniteFrames(const std::vector<float>& samples, const Layout& L, Spectrogram& s) {
   constexpr std::size_t kBlock = 4096;
   const std::size_t n = samples.size();
   const auto len = static_cast<std::size_t>(L.frameLength), hop = static_cast<std::size_t>(L.hop);
   for (std::size_t b0 = 0; b0 < n; b0 += kBlock) {
     const std::size_t b1 = std::min(n, b0 + kBlock);
-    float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    std::size_t i = b0;
-    for (; i + 8 <= b1; i += 8)
-      for (int k = 0; k < 8; ++k) acc[k] += samples[i + static_cast<std::size_t>(k)] * 0.0f;
-    float sum = 0;
-    for (float a : acc) sum += a;
-    for (; i < b1; ++i) sum += samples[i] * 0.0f;
-    if (sum == 0.0f) continue;
+    std::uint32_t nonFinite = 0;
+    for (std::size_t i = b0; i < b1; ++i) {
+      std::uint32_t bits;
+      std::memcpy(&bits, samples.data() + i, sizeof bits);
+      nonFinite |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+    }
+    if (!nonFinite) continue;
     for (std::size_t j = b0; j < b1; ++j) {
       if (std::isfinite(samples[j])) continue;
       // Frames f with f*hop <= j < f*hop + len.
