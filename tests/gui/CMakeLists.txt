@@ -28,8 +28,15 @@ if(ACTUATE_BUILD_GUI)
   add_executable(test_playback test_playback.cpp)
   target_link_libraries(test_playback PRIVATE actuate_gui GTest::gtest Qt5::Test Qt5::Multimedia actuate_warnings)
   target_compile_definitions(test_playback PRIVATE ACTUATE_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
-  add_test(NAME gui.playback COMMAND test_playback)
-  set_tests_properties(gui.playback PROPERTIES LABELS "gui;xvfb" TIMEOUT 600 RUN_SERIAL TRUE
+  # The test that opens Qt Multimedia's real default output runs in a process of its own: the
+  # PulseAudio/ALSA plugins it loads keep a thread that allocates for the rest of the process,
+  # and under GCC 12's ASan (no fork handlers in its allocator) every later session load's
+  # fork() then hung in the child often enough to beat IsolatedRead's 3 tries (CI, twice: the
+  # next window test's load).
+  set(_playback_device PlaybackPlayer.TheQtOutputSaysWhyWhenThereIsNoDevice)
+  add_test(NAME gui.playback COMMAND test_playback --gtest_filter=-${_playback_device})
+  add_test(NAME gui.playback_device COMMAND test_playback --gtest_filter=${_playback_device})
+  set_tests_properties(gui.playback gui.playback_device PROPERTIES LABELS "gui;xvfb" TIMEOUT 600 RUN_SERIAL TRUE
     ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/cache")
 
   # File > Import ROS Bag (issue 18): the dialog on bags written by tests/data/rosbag_writer.py
