@@ -199,8 +199,10 @@ std::optional<std::string> runIsolatedOnce(
   double lastFraction = 0;
   const auto started = std::chrono::steady_clock::now();
   const auto deadline = started + std::chrono::duration<double>(options.timeoutSeconds);
-  const auto stuckDeadline = started + std::chrono::duration<double>(stuckAfter);
-  bool heard = false, stuck = false;
+  // Stuck: silent for stuckAfter, from the fork or from the child's last word. A child can hang
+  // after it has spoken: the allocator lock it waits on may be one its first allocations missed.
+  auto lastHeard = started;
+  bool stuck = false;
   char chunk[1 << 16];
   for (;;) {
     pollfd p{fd, POLLIN, 0};
@@ -210,7 +212,7 @@ std::optional<std::string> runIsolatedOnce(
       const ssize_t n = ::read(fd, chunk, sizeof chunk);
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;  // EOF: the child is done (or dead)
-      heard = true;
+      lastHeard = std::chrono::steady_clock::now();
       buffer.append(chunk, static_cast<std::size_t>(n));
       // Complete frames.
       std::size_t pos = 0;
@@ -244,7 +246,7 @@ std::optional<std::string> runIsolatedOnce(
     if (!cancelled && options.progress && ready == 0 && !options.progress(lastFraction)) cancelled = true;
     const auto now = std::chrono::steady_clock::now();
     if (now > deadline) timedOut = true;
-    if (stuckAfter > 0 && !heard && now > stuckDeadline) stuck = true;
+    if (stuckAfter > 0 && now - lastHeard > std::chrono::duration<double>(stuckAfter)) stuck = true;
     if (cancelled || timedOut || stuck) {
       ::kill(pid, SIGKILL);
       break;

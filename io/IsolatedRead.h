@@ -29,7 +29,7 @@ struct IsolationOptions {
   // AddressSanitizer builds only (their allocator is not fork-safe): a child that says nothing
   // for this long is presumed stuck on a lock copied locked, killed and forked again (twice at
   // most; the last try waits the full timeout). 0 picks 20 s plus 1 s per MiB of the file.
-  double stuckSeconds = 0;
+  double stuckSeconds = 0;  // silence, from the fork or the child's last progress
   // Fraction 0..1 as the parser reports it, and again every 100 ms while it reports nothing (so
   // that a cancel is seen); returning false stops the child and throws Error("cancelled").
   std::function<bool(double)> progress;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
@@ -49,6 +51,37 @@ TEST(IsolatedRead, EveryReadReturnsWhileOtherThreadsAllocate) {
   stop = true;
   for (std::thread& t : busy) t.join();
   EXPECT_EQ(failures, 0) << "of " << kReads << " reads; the first: " << firstFailure;
+}
+
+// A child that hangs after it has reported progress (the allocator lock it waits on need not be
+// the first it takes) is forked again in sanitizer builds: the silence counts from its last word.
+// The first child reports, then sleeps; its marker file tells the second it is the second.
+TEST(IsolatedRead, AChildThatHangsAfterItSpokeIsForkedAgainUnderTheSanitizers) {
+#if !defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "only AddressSanitizer builds fork a silent child again";
+#else
+  const std::string marker = ::testing::TempDir() + "isolated-read-hang-marker";
+  std::remove(marker.c_str());
+  IsolationOptions options;
+  options.stuckSeconds = 1;
+  options.timeoutSeconds = 120;
+  const std::string got = runIsolated(
+      "mesh.stl", "lib",
+      [&](const ChildProgress& progress) {
+        progress(0.1);
+        if (std::FILE* f = std::fopen(marker.c_str(), "r")) {
+          std::fclose(f);
+          return std::string("second");
+        }
+        std::FILE* f = std::fopen(marker.c_str(), "w");
+        if (f) std::fclose(f);
+        for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));  // hung, after speaking
+      },
+      options);
+  // Without the second fork the first child would hold out until the timeout: a FileError.
+  EXPECT_EQ(got, "second");
+  std::remove(marker.c_str());
+#endif
 }
 
 }  // namespace
