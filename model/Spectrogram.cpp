@@ -20,6 +20,18 @@ namespace actuate {
 
 namespace {
 
+// Whether any of x[0..n) is NaN or infinite: its exponent bits all set. An OR over the test, so
+// it vectorizes (std::isfinite in a loop with an early exit does not).
+bool anyNonFinite(const float* x, std::size_t n) {
+  std::uint32_t found = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t bits;
+    std::memcpy(&bits, x + i, sizeof bits);
+    found |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  return found != 0;
+}
+
 // Smallest n >= minimum with no prime factor above 5: fast for both FFT libraries.
 int smoothSize(int minimum) {
   for (int n = std::max(minimum, 1);; ++n) {
@@ -162,12 +174,7 @@ class FrameWorker {
         // is non-finite exactly when the sample is (|w| <= 1 cannot overflow; inf * 0 is NaN), so
         // the check reads the windowed frame: its exponent bits all set.
         for (std::size_t i = 0; i < len; ++i) dst[i] = src[i] * window[i];
-        std::uint32_t nonFinite = 0;
-        for (std::size_t i = 0; i < len; ++i) {
-          std::uint32_t bits;
-          std::memcpy(&bits, dst + i, sizeof bits);
-          nonFinite |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
-        }
+        const bool nonFinite = anyNonFinite(dst, static_cast<std::size_t>(len));
         // A non-finite sample: no spectrum. The frame is transformed as silence and flagged below.
         if (nonFinite) std::fill(dst, dst + len, 0.0f);
         flags[f0 - begin + static_cast<std::size_t>(r)] = nonFinite ? 1 : 0;
@@ -188,12 +195,7 @@ class FrameWorker {
         // frame, so the whole and the ranged spectrogram stay bit-identical.
         Eigen::Map<Eigen::ArrayXf>(out, L.bins) =
             Eigen::Map<const Eigen::ArrayXf>(acc_.data(), L.bins).log() * kDbPerNeper;
-        std::uint32_t nonFinite = 0;
-        for (int b = 0; b < L.bins; ++b) {
-          std::uint32_t bits;
-          std::memcpy(&bits, out + b, sizeof bits);
-          nonFinite |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
-        }
+        const bool nonFinite = anyNonFinite(out, static_cast<std::size_t>(L.bins));
         // Finite samples whose power overflows a float (beyond about 1e19) have no spectrum either.
         std::uint8_t& flag = flags[f0 - begin + static_cast<std::size_t>(r)];
         if (nonFinite) flag = 1;
@@ -298,12 +300,7 @@ void flagNonFiniteFrames(const std::vector<float>& samples, const Layout& L, Spe
   const auto len = static_cast<std::size_t>(L.frameLength), hop = static_cast<std::size_t>(L.hop);
   for (std::size_t b0 = 0; b0 < n; b0 += kBlock) {
     const std::size_t b1 = std::min(n, b0 + kBlock);
-    std::uint32_t nonFinite = 0;
-    for (std::size_t i = b0; i < b1; ++i) {
-      std::uint32_t bits;
-      std::memcpy(&bits, samples.data() + i, sizeof bits);
-      nonFinite |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
-    }
+    const bool nonFinite = anyNonFinite(samples.data() + b0, static_cast<std::size_t>(b1 - b0));
     if (!nonFinite) continue;
     for (std::size_t j = b0; j < b1; ++j) {
       if (std::isfinite(samples[j])) continue;
