@@ -20,6 +20,15 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# Each executable carries the debug info of every library it links: the main and sanitizer builds
+# came to 21 GB and CI's disk ran out. Compressed when linking only, so ccache still serves the
+# objects; gdb and the sanitizers' symbolizer read compressed sections.
+include(CheckLinkerFlag)
+check_linker_flag(CXX "LINKER:--compress-debug-sections=zlib" ACTUATE_LINKER_COMPRESSES_DEBUG)
+if(ACTUATE_LINKER_COMPRESSES_DEBUG)
+  add_link_options(LINKER:--compress-debug-sections=zlib)
+endif()
+
 # Warnings for our own targets only (third-party headers come in as SYSTEM).
 add_library(actuate_warnings INTERFACE)
 target_compile_options(actuate_warnings INTERFACE -Wall -Wextra -Wpedantic
