@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <utility>
 
 #include "model/Error.h"
@@ -29,7 +30,10 @@ namespace actuate::detail {
 namespace {
 
 // Frames on the pipe: a tag byte, a 64-bit length, the payload.
-constexpr char kProgress = 'P', kResult = 'R', kError = 'E';
+constexpr char kProgress = 'P', kResult = 'R', kError = 'E', kData = 'D';
+
+// What the child runs: returns its whole result, or sends it in pieces and returns nothing.
+using ChildBody = std::function<std::string(const ChildProgress&, const ChildSend&)>;
 
 bool writeAll(int fd, const void* data, std::size_t size) {
   const char* p = static_cast<const char*>(data);
@@ -51,8 +55,7 @@ bool writeFrame(int fd, char tag, const std::string& payload) {
          writeAll(fd, payload.data(), payload.size());
 }
 
-[[noreturn]] void childMain(int fd, const std::function<std::string(const ChildProgress&)>& parse,
-                            std::uint64_t memoryLimit) {
+[[noreturn]] void childMain(int fd, const ChildBody& body, std::uint64_t memoryLimit) {
   // Default dispositions, so that a crash ends the child at once and the parent reports it (and
   // not a handler inherited from the parent: a sanitizer's or libFuzzer's report of a library's
   // fault, or Qt's).
@@ -72,7 +75,11 @@ bool writeFrame(int fd, char tag, const std::string& payload) {
       appendValue(payload, f);
       writeFrame(fd, kProgress, payload);
     };
-    const std::string result = parse(progress);
+    const ChildSend send = [fd](const std::string& piece) {
+      // The parent stopped reading (it was cancelled, or its receiver threw): stop here.
+      if (!writeFrame(fd, kData, piece)) throw std::runtime_error("the reading process went away");
+    };
+    const std::string result = body(progress, send);
     if (!writeFrame(fd, kResult, result)) code = 3;
   } catch (const FileError& e) {
     writeFrame(fd, kError, e.problem());
@@ -132,10 +139,9 @@ void ByteReader::read(void* data, std::size_t size) {
 namespace {
 
 // One fork; nullopt when the child was presumed stuck (stuckAfter > 0) and killed.
-std::optional<std::string> runIsolatedOnce(
-    const std::string& file, const std::string& library,
-    const std::function<std::string(const ChildProgress&)>& parse,
-    const IsolationOptions& options, double stuckAfter);
+std::optional<std::string> runIsolatedOnce(const std::string& file, const std::string& library,
+                                           const ChildBody& body, const StreamReceiver* receiver,
+                                           const IsolationOptions& options, double stuckAfter);
 
 #ifdef ACTUATE_ASAN
 // GCC 12's AddressSanitizer allocator has no fork handlers: a child forked while another thread
@@ -162,33 +168,54 @@ double stuckSeconds(const std::string&, const IsolationOptions&) { return 0; }
 std::string runIsolated(const std::string& file, const std::string& library,
                         const std::function<std::string(const ChildProgress&)>& parse,
                         const IsolationOptions& options) {
+  const ChildBody body = [&](const ChildProgress& progress, const ChildSend&) { return parse(progress); };
   for (int attempt = 1;; ++attempt) {
     const double stuckAfter = attempt < kAttempts ? stuckSeconds(file, options) : 0;
     if (std::optional<std::string> result =
-            runIsolatedOnce(file, library, parse, options, stuckAfter))
+            runIsolatedOnce(file, library, body, nullptr, options, stuckAfter))
       return std::move(*result);
+  }
+}
+
+void runIsolatedStreaming(const std::string& file, const std::string& library,
+                          const std::function<void(const ChildProgress&, const ChildSend&)>& produce,
+                          const StreamReceiver& receiver, const IsolationOptions& options) {
+  const ChildBody body = [&](const ChildProgress& progress, const ChildSend& send) {
+    produce(progress, send);
+    return std::string();
+  };
+  for (int attempt = 1;; ++attempt) {
+    const double stuckAfter = attempt < kAttempts ? stuckSeconds(file, options) : 0;
+    if (attempt > 1 && receiver.restart) receiver.restart();
+    if (runIsolatedOnce(file, library, body, &receiver, options, stuckAfter)) return;
   }
 }
 
 namespace {
 
-std::optional<std::string> runIsolatedOnce(
-    const std::string& file, const std::string& library,
-    const std::function<std::string(const ChildProgress&)>& parse,
-    const IsolationOptions& options, double stuckAfter) {
+// Where the child cannot be started: the same work in this process.
+std::string runHere(const ChildBody& body, const StreamReceiver* receiver) {
+  return body([](double) {}, [receiver](const std::string& piece) {
+    if (receiver && receiver->piece) receiver->piece(piece.data(), piece.size());
+  });
+}
+
+std::optional<std::string> runIsolatedOnce(const std::string& file, const std::string& library,
+                                           const ChildBody& body, const StreamReceiver* receiver,
+                                           const IsolationOptions& options, double stuckAfter) {
   int fds[2];
-  if (::pipe(fds) != 0) return parse([](double) {});
+  if (::pipe(fds) != 0) return runHere(body, receiver);
   const std::uint64_t memoryLimit =
       options.memoryLimitBytes > 0 ? options.memoryLimitBytes : defaultMemoryLimit();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
-    return parse([](double) {});
+    return runHere(body, receiver);
   }
   if (pid == 0) {
     ::close(fds[0]);
-    childMain(fds[1], parse, memoryLimit);
+    childMain(fds[1], body, memoryLimit);
   }
   ::close(fds[1]);
   const int fd = fds[0];
@@ -204,53 +231,68 @@ std::optional<std::string> runIsolatedOnce(
   auto lastHeard = started;
   bool stuck = false;
   char chunk[1 << 16];
-  for (;;) {
-    pollfd p{fd, POLLIN, 0};
-    const int ready = ::poll(&p, 1, 100);
-    if (ready < 0 && errno != EINTR) break;
-    if (ready > 0) {
-      const ssize_t n = ::read(fd, chunk, sizeof chunk);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;  // EOF: the child is done (or dead)
-      lastHeard = std::chrono::steady_clock::now();
-      buffer.append(chunk, static_cast<std::size_t>(n));
-      // Complete frames.
-      std::size_t pos = 0;
-      while (buffer.size() - pos >= 9) {
-        std::uint64_t size;
-        std::memcpy(&size, buffer.data() + pos + 1, sizeof size);
-        if (buffer.size() - pos - 9 < size) {
-          // A large result (a bag's messages) arrives in 64 KB reads: room for it all at once.
-          if (size < (std::uint64_t{1} << 36) && buffer.capacity() < pos + 9 + size)
-            buffer.reserve(pos + 9 + size);
-          break;
+  const auto readFrames = [&]() {
+    for (;;) {
+      pollfd p{fd, POLLIN, 0};
+      const int ready = ::poll(&p, 1, 100);
+      if (ready < 0 && errno != EINTR) break;
+      if (ready > 0) {
+        const ssize_t n = ::read(fd, chunk, sizeof chunk);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;  // EOF: the child is done (or dead)
+        lastHeard = std::chrono::steady_clock::now();
+        buffer.append(chunk, static_cast<std::size_t>(n));
+        // Complete frames.
+        std::size_t pos = 0;
+        while (buffer.size() - pos >= 9) {
+          std::uint64_t size;
+          std::memcpy(&size, buffer.data() + pos + 1, sizeof size);
+          if (buffer.size() - pos - 9 < size) {
+            // A large result (a mesh's vertices) arrives in 64 KB reads: room for it all at once.
+            if (size < (std::uint64_t{1} << 36) && buffer.capacity() < pos + 9 + size)
+              buffer.reserve(pos + 9 + size);
+            break;
+          }
+          const char tag = buffer[pos];
+          const char* payload = buffer.data() + pos + 9;
+          pos += 9 + size;
+          if (tag == kData) {
+            if (receiver && receiver->piece) receiver->piece(payload, size);
+          } else if (tag == kProgress && size == sizeof(double)) {
+            double f;
+            std::memcpy(&f, payload, sizeof f);
+            lastFraction = f;
+            if (options.progress && !options.progress(f)) cancelled = true;
+          } else if (tag == kResult) {
+            result.assign(payload, size);
+            haveResult = true;
+          } else if (tag == kError) {
+            error.assign(payload, size);
+            haveError = true;
+          }
         }
-        const char tag = buffer[pos];
-        std::string payload = buffer.substr(pos + 9, size);
-        pos += 9 + size;
-        if (tag == kProgress && payload.size() == sizeof(double)) {
-          double f;
-          std::memcpy(&f, payload.data(), sizeof f);
-          lastFraction = f;
-          if (options.progress && !options.progress(f)) cancelled = true;
-        } else if (tag == kResult) {
-          result = std::move(payload);
-          haveResult = true;
-        } else if (tag == kError) {
-          error = payload;
-          haveError = true;
-        }
+        buffer.erase(0, pos);
       }
-      buffer.erase(0, pos);
+      if (!cancelled && options.progress && ready == 0 && !options.progress(lastFraction)) cancelled = true;
+      const auto now = std::chrono::steady_clock::now();
+      if (now > deadline) timedOut = true;
+      if (stuckAfter > 0 && now - lastHeard > std::chrono::duration<double>(stuckAfter)) stuck = true;
+      if (cancelled || timedOut || stuck) {
+        ::kill(pid, SIGKILL);
+        break;
+      }
     }
-    if (!cancelled && options.progress && ready == 0 && !options.progress(lastFraction)) cancelled = true;
-    const auto now = std::chrono::steady_clock::now();
-    if (now > deadline) timedOut = true;
-    if (stuckAfter > 0 && now - lastHeard > std::chrono::duration<double>(stuckAfter)) stuck = true;
-    if (cancelled || timedOut || stuck) {
-      ::kill(pid, SIGKILL);
-      break;
+  };
+  try {
+    readFrames();
+  } catch (...) {
+    // The receiver threw (a message that does not decode, the user's cancel): no child is left
+    // behind.
+    ::kill(pid, SIGKILL);
+    ::close(fd);
+    while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
     }
+    throw;
   }
   ::close(fd);
   int status = 0;

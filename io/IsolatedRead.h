@@ -46,6 +46,26 @@ std::string runIsolated(const std::string& file, const std::string& library,
                         const std::function<std::string(const ChildProgress&)>& parse,
                         const IsolationOptions& options = {});
 
+// Streaming: what the child calls to send a piece of its result as it goes (io/RosBag.cpp sends
+// a bag's messages in blocks), so that neither process holds the whole result at once.
+using ChildSend = std::function<void(const std::string& piece)>;
+
+struct StreamReceiver {
+  // Each piece, in the order the child sent it, as it arrives. It may throw: the child is then
+  // killed and the exception goes on to runIsolatedStreaming's caller.
+  std::function<void(const char* data, std::size_t size)> piece;
+  // Sanitizer builds fork a silent child again (IsolationOptions::stuckSeconds), and the new
+  // child sends its result from the start: called before it does, so that the receiver can skip
+  // what it already has.
+  std::function<void()> restart;
+};
+
+// runIsolated for a streamed result: `produce` sends its result through `send`; each piece
+// reaches `receiver.piece` in this process while the child goes on. Errors as runIsolated's.
+void runIsolatedStreaming(const std::string& file, const std::string& library,
+                          const std::function<void(const ChildProgress&, const ChildSend&)>& produce,
+                          const StreamReceiver& receiver, const IsolationOptions& options = {});
+
 // Byte (de)serialisation helpers for the results.
 void appendBytes(std::string& out, const void* data, std::size_t size);
 template <typename T>

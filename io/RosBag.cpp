@@ -624,29 +624,28 @@ std::string readString(detail::ByteReader& in) {
   throw FileError(bag, 0, "", doing + ": " + what + " (a damaged or truncated bag; `rosbag reindex` may recover it)");
 }
 
-// Runs `body` on the opened bag in the child; librosbag's exceptions become FileErrors there
-// (runIsolated carries an Error's text back).
-std::string inChild(const std::string& bag, const char* doing,
-                    const std::function<std::string(rosbag::Bag&, const detail::ChildProgress&)>& body,
-                    const std::function<bool(double)>& progress = {}) {
-  detail::IsolationOptions options;
-  options.progress = progress;
-  return detail::runIsolated(
-      bag, "librosbag",
-      [&](const detail::ChildProgress& report) {
-        try {
-          rosbag::Bag b;
-          b.open(bag, rosbag::bagmode::Read);
-          return body(b, report);
-        } catch (const Error&) {
-          throw;
-        } catch (const std::exception& e) {
-          libraryError(bag, std::string("librosbag cannot ") + doing, e.what());
-        } catch (...) {
-          libraryError(bag, std::string("librosbag cannot ") + doing, "an unknown error");
-        }
-      },
-      options);
+// Opens the bag in the child and runs `body` on it; librosbag's exceptions become FileErrors
+// there (runIsolated carries an Error's text back).
+void onOpenedBag(const std::string& bag, const char* doing, const std::function<void(rosbag::Bag&)>& body) {
+  try {
+    rosbag::Bag b;
+    b.open(bag, rosbag::bagmode::Read);
+    body(b);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    libraryError(bag, std::string("librosbag cannot ") + doing, e.what());
+  } catch (...) {
+    libraryError(bag, std::string("librosbag cannot ") + doing, "an unknown error");
+  }
+}
+
+// The child's deadline: 10 minutes, and 1 s more per MB of bag (a lab's 20 GB bag reads for
+// longer than 10 minutes, and shows its progress meanwhile; slower than 1 MB/s is stuck).
+double readTimeout(const fs::path& bag) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(bag, ec);
+  return 600.0 + (ec ? 0.0 : static_cast<double>(bytes) / 1e6);
 }
 
 }  // namespace
@@ -667,43 +666,47 @@ RosBag::RosBag(const fs::path& bag) : impl_(new Impl) {
   impl->path = bag;
   checkBagFile(bag);
   const std::string name = bag.string();
-  const std::string bytes = inChild(name, "open it", [](rosbag::Bag& b, const detail::ChildProgress&) {
+  detail::IsolationOptions options;
+  options.timeoutSeconds = readTimeout(bag);
+  const std::string bytes = detail::runIsolated(name, "librosbag", [&](const detail::ChildProgress&) {
     std::string out;
-    rosbag::View all(b);
-    const auto connections = all.getConnections();
-    detail::appendValue(out, static_cast<std::uint64_t>(connections.size()));
-    std::map<std::string, TopicRecord> topics;
-    for (const rosbag::ConnectionInfo* c : connections) {
-      appendString(out, c->topic);
-      appendString(out, c->datatype);
-      appendString(out, c->md5sum);
-      appendString(out, c->msg_def);
-      topics[c->topic].topic = c->topic;
-    }
-    // Counts, times and bytes per topic: the index gives the first two; the bytes need each
-    // record's header (and, in a compressed bag, each chunk decompressed once).
-    for (auto& [topic, t] : topics) {
-      rosbag::View view(b, rosbag::TopicQuery(topic));
-      t.count = view.size();
-      if (t.count > 0) {
-        t.firstNs = toNs(view.getBeginTime());
-        t.lastNs = toNs(view.getEndTime());
+    onOpenedBag(name, "open it", [&](rosbag::Bag& b) {
+      rosbag::View all(b);
+      const auto connections = all.getConnections();
+      detail::appendValue(out, static_cast<std::uint64_t>(connections.size()));
+      std::map<std::string, TopicRecord> topics;
+      for (const rosbag::ConnectionInfo* c : connections) {
+        appendString(out, c->topic);
+        appendString(out, c->datatype);
+        appendString(out, c->md5sum);
+        appendString(out, c->msg_def);
+        topics[c->topic].topic = c->topic;
       }
-      for (const rosbag::MessageInstance& m : view) t.bytes += m.size();
-    }
-    detail::appendValue(out, static_cast<std::uint64_t>(topics.size()));
-    for (const auto& [topic, t] : topics) {
-      appendString(out, topic);
-      detail::appendValue(out, t.count);
-      detail::appendValue(out, t.bytes);
-      detail::appendValue(out, t.firstNs);
-      detail::appendValue(out, t.lastNs);
-    }
-    const bool any = all.size() > 0;
-    detail::appendValue(out, any ? toNs(all.getBeginTime()) : std::int64_t(0));
-    detail::appendValue(out, any ? toNs(all.getEndTime()) : std::int64_t(0));
+      // Counts, times and bytes per topic: the index gives the first two; the bytes need each
+      // record's header (and, in a compressed bag, each chunk decompressed once).
+      for (auto& [topic, t] : topics) {
+        rosbag::View view(b, rosbag::TopicQuery(topic));
+        t.count = view.size();
+        if (t.count > 0) {
+          t.firstNs = toNs(view.getBeginTime());
+          t.lastNs = toNs(view.getEndTime());
+        }
+        for (const rosbag::MessageInstance& m : view) t.bytes += m.size();
+      }
+      detail::appendValue(out, static_cast<std::uint64_t>(topics.size()));
+      for (const auto& [topic, t] : topics) {
+        appendString(out, topic);
+        detail::appendValue(out, t.count);
+        detail::appendValue(out, t.bytes);
+        detail::appendValue(out, t.firstNs);
+        detail::appendValue(out, t.lastNs);
+      }
+      const bool any = all.size() > 0;
+      detail::appendValue(out, any ? toNs(all.getBeginTime()) : std::int64_t(0));
+      detail::appendValue(out, any ? toNs(all.getEndTime()) : std::int64_t(0));
+    });
     return out;
-  });
+  }, options);
   detail::ByteReader in(bytes, name);
   const auto connections = in.value<std::uint64_t>();
   for (std::uint64_t i = 0; i < connections; ++i) {
@@ -742,6 +745,7 @@ std::vector<BagTopicInfo> RosBag::topics() const {
     BagTopicInfo info;
     info.topic = t.topic;
     info.count = t.count;
+    info.bytes = t.bytes;
     info.firstNs = t.firstNs;
     info.lastNs = t.lastNs;
     for (const auto& c : impl_->connections) {
@@ -784,56 +788,119 @@ void RosBag::read(const std::vector<std::string>& topics,
                           c.definition->error);
   if (topics.empty()) return;
 
-  // Progress: the child's reading is the first 90% of the bytes, the decoding here the rest.
+  // Progress: the bytes of the messages decoded here, which follow the child's reading closely
+  // (the pipe between them holds one block).
   std::uint64_t reported = 0;
   const auto report = [&](std::uint64_t done) {
     reported = std::max(reported, std::min(done, total));
     if (progress && !progress(reported, total)) throw Cancelled();
   };
   report(0);
-  const std::uint64_t readShare = total / 10 * 9;
-  std::string bytes;
+
+  // The child sends its messages in blocks of whole records (connection, record time, size,
+  // bytes), each decoded and freed here while the child reads on: neither process holds more
+  // than a block of the bag (a bag larger than the child's memory limit imports too).
+  constexpr std::size_t kBlock = 1 << 20;
+  std::map<std::string, std::size_t> nextIndex;
+  RosMessage msg;
+  std::uint64_t decoded = 0, lastReport = 0;
+  std::size_t visited = 0;  // records visited, over every child
+  std::size_t seen = 0;     // records the present child has sent
+  const auto damaged = [&]() -> void {
+    throw FileError(bagName, 0, "", "the reading process sent back damaged messages");
+  };
+  const auto decodeBlock = [&](const char* block, std::size_t blockSize) {
+    const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(block);
+    const std::uint8_t* const end = p + blockSize;
+    while (p < end) {
+      std::uint32_t id = 0, size = 0;
+      std::int64_t recordNs = 0;
+      if (end - p < 16) damaged();
+      std::memcpy(&id, p, 4);
+      std::memcpy(&recordNs, p + 4, 8);
+      std::memcpy(&size, p + 12, 4);
+      p += 16;
+      if (id >= impl_->connections.size() || size > static_cast<std::size_t>(end - p)) damaged();
+      const std::uint8_t* data = p;
+      p += size;
+      // A child forked again (sanitizer builds) sends from the start: skip what was visited.
+      if (seen++ < visited) continue;
+      const auto& conn = impl_->connections[id];
+      const Definition& def = *conn.definition;
+      std::size_t& index = nextIndex[conn.record.topic];
+      msg.topic = conn.record.topic;
+      msg.type = conn.record.datatype;
+      msg.index = index;
+      msg.recordNs = recordNs;
+      msg.headerStampNs.reset();
+      msg.value = RosValue();
+      try {
+        Decoder decoder(data, size);
+        decoder.message(*def.root, msg.value);
+        decoder.finish();
+      } catch (const DecodeFailure& f) {
+        throw FileError(bagName, 0, f.path.empty() ? std::string("(message)") : f.path,
+                        "topic " + msg.topic + ", message " + std::to_string(index) + " (recorded " +
+                            formatRosTime(msg.recordNs) + ", type " + msg.type + "): " + f.problem);
+      }
+      if (def.root->headerField >= 0)
+        msg.headerStampNs = msg.value.items[static_cast<std::size_t>(def.root->headerField)].items[1].nanoseconds;
+      ++index;
+      ++visited;
+      visit(msg);
+      decoded += size;
+      if (decoded - lastReport >= (1u << 20)) {
+        lastReport = decoded;
+        report(decoded);
+      }
+    }
+  };
+  detail::StreamReceiver receiver;
+  receiver.piece = decodeBlock;
+  receiver.restart = [&]() { seen = 0; };
+
+  detail::IsolationOptions options;
+  options.timeoutSeconds = readTimeout(impl_->path);
+  // Called every 100 ms while no block comes: a cancel is seen while librosbag seeks.
+  options.progress = [&](double) { return !progress || progress(reported, total); };
   try {
-    bytes = inChild(
-        bagName, "read it",
-        [&](rosbag::Bag& b, const detail::ChildProgress& childProgress) {
-          // Connections are matched to the parent's list by their fields (the child's copy of
-          // the bag is its own).
-          std::map<std::tuple<std::string, std::string, std::string, std::string>, std::uint32_t> ids;
-          for (std::size_t i = 0; i < impl_->connections.size(); ++i) {
-            const auto& r = impl_->connections[i].record;
-            ids.emplace(std::make_tuple(r.topic, r.datatype, r.md5, r.definition), static_cast<std::uint32_t>(i));
-          }
-          rosbag::View view(b, rosbag::TopicQuery(topics));
-          std::string out;
-          out.reserve(total + 16 * static_cast<std::size_t>(view.size()));  // no regrowth copies
-          std::uint64_t done = 0, lastReport = 0;
-          std::vector<std::uint8_t> buffer;
-          for (const rosbag::MessageInstance& m : view) {
-            const auto id = ids.find(std::make_tuple(m.getTopic(), m.getDataType(), m.getMD5Sum(),
-                                                     m.getMessageDefinition()));
-            if (id == ids.end())
-              throw FileError(bagName, 0, m.getTopic(), "a message of a connection the index does not list");
-            const std::uint32_t size = m.size();
-            detail::appendValue(out, id->second);
-            detail::appendValue(out, toNs(m.getTime()));
-            detail::appendValue(out, size);
-            const std::size_t at = out.size();
-            out.resize(at + size);
-            ros::serialization::OStream stream(reinterpret_cast<std::uint8_t*>(&out[at]), size);
-            m.write(stream);
-            done += size;
-            if (total > 0 && done - lastReport >= (1u << 20)) {
-              lastReport = done;
-              childProgress(std::min(1.0, double(done) / double(total)));
+    detail::runIsolatedStreaming(
+        bagName, "librosbag",
+        [&](const detail::ChildProgress&, const detail::ChildSend& send) {
+          onOpenedBag(bagName, "read it", [&](rosbag::Bag& b) {
+            // Connections are matched to the parent's list by their fields (the child's copy
+            // of the bag is its own).
+            std::map<std::tuple<std::string, std::string, std::string, std::string>, std::uint32_t> ids;
+            for (std::size_t i = 0; i < impl_->connections.size(); ++i) {
+              const auto& r = impl_->connections[i].record;
+              ids.emplace(std::make_tuple(r.topic, r.datatype, r.md5, r.definition),
+                          static_cast<std::uint32_t>(i));
             }
-          }
-          return out;
+            rosbag::View view(b, rosbag::TopicQuery(topics));
+            std::string out;
+            out.reserve(kBlock + (1 << 16));
+            for (const rosbag::MessageInstance& m : view) {
+              const auto id = ids.find(std::make_tuple(m.getTopic(), m.getDataType(), m.getMD5Sum(),
+                                                       m.getMessageDefinition()));
+              if (id == ids.end())
+                throw FileError(bagName, 0, m.getTopic(), "a message of a connection the index does not list");
+              const std::uint32_t size = m.size();
+              detail::appendValue(out, id->second);
+              detail::appendValue(out, toNs(m.getTime()));
+              detail::appendValue(out, size);
+              const std::size_t at = out.size();
+              out.resize(at + size);
+              ros::serialization::OStream stream(reinterpret_cast<std::uint8_t*>(&out[at]), size);
+              m.write(stream);
+              if (out.size() >= kBlock) {
+                send(out);
+                out.clear();
+              }
+            }
+            if (!out.empty()) send(out);
+          });
         },
-        [&](double f) {
-          report(static_cast<std::uint64_t>(f * static_cast<double>(readShare)));
-          return true;
-        });
+        receiver, options);
   } catch (const Cancelled&) {
     throw;
   } catch (const FileError&) {
@@ -841,54 +908,6 @@ void RosBag::read(const std::vector<std::string>& topics,
   } catch (const Error& e) {
     if (std::string(e.what()) == "cancelled") throw Cancelled();
     throw;
-  }
-
-  std::map<std::string, std::size_t> nextIndex;
-  RosMessage msg;
-  // The child's records: connection, record time, size, bytes (as appended above).
-  const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
-  const std::uint8_t* const end = p + bytes.size();
-  std::uint64_t decoded = 0, lastReport = 0;
-  while (p < end) {
-    std::uint32_t id = 0, size = 0;
-    std::int64_t recordNs = 0;
-    if (end - p < 16) throw FileError(bagName, 0, "", "the reading process sent back damaged messages");
-    std::memcpy(&id, p, 4);
-    std::memcpy(&recordNs, p + 4, 8);
-    std::memcpy(&size, p + 12, 4);
-    p += 16;
-    if (id >= impl_->connections.size() || size > static_cast<std::size_t>(end - p))
-      throw FileError(bagName, 0, "", "the reading process sent back damaged messages");
-    const std::uint8_t* data = p;
-    p += size;
-    const auto& conn = impl_->connections[id];
-    const Definition& def = *conn.definition;
-    std::size_t& index = nextIndex[conn.record.topic];
-    msg.topic = conn.record.topic;
-    msg.type = conn.record.datatype;
-    msg.index = index;
-    msg.recordNs = recordNs;
-    msg.headerStampNs.reset();
-    msg.value = RosValue();
-    try {
-      Decoder decoder(data, size);
-      decoder.message(*def.root, msg.value);
-      decoder.finish();
-    } catch (const DecodeFailure& f) {
-      throw FileError(bagName, 0, f.path.empty() ? std::string("(message)") : f.path,
-                      "topic " + msg.topic + ", message " + std::to_string(index) + " (recorded " +
-                          formatRosTime(msg.recordNs) + ", type " + msg.type + "): " + f.problem);
-    }
-    if (def.root->headerField >= 0)
-      msg.headerStampNs = msg.value.items[static_cast<std::size_t>(def.root->headerField)].items[1].nanoseconds;
-    ++index;
-    visit(msg);
-    decoded += size;
-    if (decoded - lastReport >= (1u << 20)) {
-      lastReport = decoded;
-      report(readShare + static_cast<std::uint64_t>(double(decoded) / double(std::max<std::uint64_t>(total, 1)) *
-                                                    double(total - readShare)));
-    }
   }
   report(total);
 }

@@ -68,6 +68,7 @@ struct RosMessage {
 struct BagTopicInfo {
   std::string topic, type;
   std::size_t count = 0;
+  std::uint64_t bytes = 0;  // its messages' serialized bytes (what read() reports progress in)
   std::int64_t firstNs = 0, lastNs = 0;  // record times
   bool hasHeader = false;
   // Dotted paths of the type's numeric fields and arrays ("data", "pressure", "header.seq"),
