@@ -606,6 +606,14 @@ Session importBag(const RosBag& bag, const BagImportMap& map, const BagProgress&
                             ros.audio.topic + " has " + std::to_string(l.channels) +
                             " channel(s)");
       layout = l;
+      // Room for the whole stream at once, from the topic's bytes: grown by doubling, the
+      // samples of an hour (638 MB) would be copied, both copies held, at each step.
+      if (l.format != "mp3")
+        for (const BagTopicInfo& info : infos)
+          if (info.topic == ros.audio.topic)
+            audioSamples.reserve(static_cast<std::size_t>(
+                info.bytes / static_cast<std::uint64_t>(widthOf(l.format) * l.channels) +
+                static_cast<std::uint64_t>(l.rate)));  // and a second's lead (see Audio below)
       if (audioField.empty())
         audioField = m.value.field("audio") && m.value.at("audio.data") ? "audio.data" : "data";
     }
@@ -951,9 +959,9 @@ Session importBag(const RosBag& bag, const BagImportMap& map, const BagProgress&
     }
     const double start = sessionTime(chunkStarts.front().first, ros.audio.topic, "the first audio message");
     const auto lead = static_cast<std::size_t>(std::llround(start * audio.sampleRate));
-    audio.samples.assign(lead, 0.0f);
-    audio.samples.insert(audio.samples.end(), audioSamples.begin(), audioSamples.end());
-    std::vector<float>().swap(audioSamples);
+    // The lead in front, in place where the reserve left room: one copy of the samples at most.
+    audioSamples.insert(audioSamples.begin(), lead, 0.0f);
+    audio.samples = std::move(audioSamples);
     double drift = 0;
     std::size_t driftChunk = 0;
     for (std::size_t c = 1; c < chunkStarts.size(); ++c) {
@@ -1022,6 +1030,8 @@ Session importBag(const RosBag& bag, const BagImportMap& map, const BagProgress&
     if (data.times.empty())
       throw FileError(bagName, 0, "ros.tactile", "no time at which every array has a reading");
   }
+  // Each stream goes once the session holds it: an hour's tactile streams are 150 MB.
+  std::vector<TactileStream>().swap(tactile);
 
   // --- Poses ---
   for (std::size_t a = 0; a < session.arrays.size(); ++a) {
@@ -1056,7 +1066,9 @@ Session importBag(const RosBag& bag, const BagImportMap& map, const BagProgress&
       }
     }
     session.poses.emplace(name, std::move(track));
+    std::vector<Sample>().swap(stamped[a]);
   }
+  edges.clear();  // an hour of /tf: 130 MB
 
   // --- Trials ---
   if (!ros.trials.csv.empty()) {
