@@ -3,13 +3,13 @@
 // template to start from.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "app/cli/CliCommands.h"
 #include "app/cli/ProgressReporter.h"
 #include "io/BagImport.h"
+#include "io/ResultWriter.h"
 #include "io/RosBag.h"
 #include "io/SessionWriter.h"
 #include "model/Error.h"
@@ -74,7 +74,8 @@ void addImportBagCommand(CLI::App& app) {
   auto* out = cmd->add_option("--out", opt->out, "Session folder to write")->excludes(list);
   map->needs(out);
   out->needs(map);
-  cmd->add_flag("--force", opt->force, "Overwrite a session already in --out");
+  cmd->add_flag("--force", opt->force,
+                "Overwrite a session already in --out (with --list: a map template already there)");
   cmd->add_flag("--quiet", opt->quiet, "No progress on stderr");
   cmd->callback([opt] {
     if (opt->list) {
@@ -82,11 +83,13 @@ void addImportBagCommand(CLI::App& app) {
       printTopics(bag, std::cout);
       const fs::path file =
           opt->templateFile.empty() ? defaultTemplatePath(opt->bag) : fs::path(opt->templateFile);
-      const std::string text = bagMapTemplate(bag);
-      std::ofstream f(file, std::ios::binary | std::ios::trunc);
-      f << text;
-      f.close();
-      if (!f) throw FileError(file.string(), 0, "", "cannot write the map template");
+      // A file there may be the map the user filled in from an earlier template: kept.
+      if (fs::exists(file) && !opt->force) {
+        std::cout << "map template not written: " << file.string()
+                  << " exists (--force replaces it, --template FILE writes elsewhere)\n";
+        return;
+      }
+      writeTextFile(bagMapTemplate(bag), file);
       std::cout << "map template written to " << file.string()
                 << " (fill in the ? placeholders)\n";
       return;

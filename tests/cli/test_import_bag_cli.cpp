@@ -36,14 +36,19 @@ const Recorded& recorded() {
 TEST(ImportBagCli, ListPrintsTopicsAndWritesATemplate) {
   SKIP_WITHOUT_ROSBAG();
   const Recorded& r = recorded();
-  const CliRun run = runCli("import-bag " + quoted(r.bag) + " --list");
+  // A copy of the bag, alone in a folder: its template has no map beside it yet.
+  const fs::path dir = testFolder();
+  const fs::path bag = dir / "drill.bag";
+  fs::copy_file(r.bag, bag);
+  const CliRun run = runCli("import-bag " + quoted(bag) + " --list");
   ASSERT_EQ(run.exitCode, 0) << run.err;
   for (const char* text : {"/hand/tactile/f3", "acme_hand/TactileArray", "/tf ", "tf2_msgs/TFMessage",
                            "/mic/audio ", "audio_common_msgs/AudioData", "/behavior/stage",
                            "numeric: header.seq, pressure, status"})
     EXPECT_NE(run.out.find(text), std::string::npos) << text << "\n" << run.out;
   // The default template sits next to the bag, and names the topics the bag has.
-  const fs::path templ = r.bag.parent_path() / "drill.map.json";
+  const fs::path templ = dir / "drill.map.json";
+  EXPECT_NE(run.out.find("map template written to " + templ.string()), std::string::npos) << run.out;
   ASSERT_TRUE(fs::exists(templ));
   const nlohmann::json t = readJson(templ);
   EXPECT_EQ(t["ros"]["audio"]["topic"], "/mic/audio");
@@ -51,16 +56,30 @@ TEST(ImportBagCli, ListPrintsTopicsAndWritesATemplate) {
   EXPECT_EQ(t["ros"]["tactile"]["palm"]["topic"], "/hand/tactile/palm");
   EXPECT_EQ(t["ros"]["trials"]["topic"], "/behavior/stage");
   // --template puts it elsewhere.
-  const fs::path other = testFolder() / "mine.json";
-  ASSERT_EQ(runCli("import-bag " + quoted(r.bag) + " --list --template " + quoted(other)).exitCode, 0);
+  const fs::path other = dir / "mine.json";
+  ASSERT_EQ(runCli("import-bag " + quoted(bag) + " --list --template " + quoted(other)).exitCode, 0);
   EXPECT_TRUE(fs::exists(other));
+
+  // A map there (the user's, filled in from the template) is kept: a second --list must not
+  // undo their work. --force replaces it.
+  const std::string mine = readText(r.map);
+  writeText(templ, mine);
+  const CliRun again = runCli("import-bag " + quoted(bag) + " --list");
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  EXPECT_NE(again.out.find("map template not written: " + templ.string() + " exists (--force replaces it"),
+            std::string::npos)
+      << again.out;
+  EXPECT_EQ(readText(templ), mine);
+  const CliRun forced = runCli("import-bag " + quoted(bag) + " --list --force");
+  ASSERT_EQ(forced.exitCode, 0) << forced.err;
+  EXPECT_NE(readText(templ), mine);
+  EXPECT_EQ(readJson(templ), t);
 }
 
 TEST(ImportBagCli, ImportGivesAValidSessionWithTheSameAudioBytes) {
   SKIP_WITHOUT_ROSBAG();
   const Recorded& r = recorded();
-  // session_to_bag.py's map (--list above may have overwritten drill.map.json with a template:
-  // record it again under another name).
+  // session_to_bag.py's bag and map, recorded again in this test's own folder.
   const fs::path dir = testFolder();
   const fs::path bag = dir / "robot.bag", map = dir / "robot.map.json";
   const std::string cmd = std::string(ACTUATE_PYTHON) + " " +
