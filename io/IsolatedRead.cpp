@@ -165,30 +165,41 @@ double stuckSeconds(const std::string&, const IsolationOptions&) { return 0; }
 
 }  // namespace
 
+namespace {
+
+// Forks until a child was not presumed stuck (sanitizer builds: kAttempts), telling the receiver
+// before each new child sends from the start.
+std::string runWithRetries(const std::string& file, const std::string& library, const ChildBody& body,
+                           const StreamReceiver* receiver, const IsolationOptions& options) {
+  for (int attempt = 1;; ++attempt) {
+    const double stuckAfter = attempt < kAttempts ? stuckSeconds(file, options) : 0;
+    if (attempt > 1 && receiver && receiver->restart) receiver->restart();
+    if (std::optional<std::string> result =
+            runIsolatedOnce(file, library, body, receiver, options, stuckAfter))
+      return std::move(*result);
+  }
+}
+
+}  // namespace
+
 std::string runIsolated(const std::string& file, const std::string& library,
                         const std::function<std::string(const ChildProgress&)>& parse,
                         const IsolationOptions& options) {
-  const ChildBody body = [&](const ChildProgress& progress, const ChildSend&) { return parse(progress); };
-  for (int attempt = 1;; ++attempt) {
-    const double stuckAfter = attempt < kAttempts ? stuckSeconds(file, options) : 0;
-    if (std::optional<std::string> result =
-            runIsolatedOnce(file, library, body, nullptr, options, stuckAfter))
-      return std::move(*result);
-  }
+  return runWithRetries(
+      file, library, [&](const ChildProgress& progress, const ChildSend&) { return parse(progress); },
+      nullptr, options);
 }
 
 void runIsolatedStreaming(const std::string& file, const std::string& library,
                           const std::function<void(const ChildProgress&, const ChildSend&)>& produce,
                           const StreamReceiver& receiver, const IsolationOptions& options) {
-  const ChildBody body = [&](const ChildProgress& progress, const ChildSend& send) {
-    produce(progress, send);
-    return std::string();
-  };
-  for (int attempt = 1;; ++attempt) {
-    const double stuckAfter = attempt < kAttempts ? stuckSeconds(file, options) : 0;
-    if (attempt > 1 && receiver.restart) receiver.restart();
-    if (runIsolatedOnce(file, library, body, &receiver, options, stuckAfter)) return;
-  }
+  runWithRetries(
+      file, library,
+      [&](const ChildProgress& progress, const ChildSend& send) {
+        produce(progress, send);
+        return std::string();
+      },
+      &receiver, options);
 }
 
 namespace {
